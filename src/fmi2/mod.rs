@@ -1,0 +1,623 @@
+//! The FMI 2.0 Co-Simulation C ABI. All `unsafe` of the crate lives here: raw pointers from the
+//! importer are checked and turned into slices and strings, every export runs under
+//! `catch_unwind` so that no panic crosses into the host, and messages reach the importer's
+//! logger with a literal "%s" format.
+
+#![allow(non_snake_case, clippy::missing_safety_doc)]
+
+use crate::instance::{Call, Category, Instance, Logger, Silent, Status};
+use crate::model_description as md;
+use std::ffi::{CStr, CString, c_char, c_int, c_uint, c_void};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+pub type Fmi2Component = *mut c_void;
+pub type Fmi2Status = c_int;
+pub type Fmi2Boolean = c_int;
+pub type Fmi2ValueReference = c_uint;
+pub type Fmi2String = *const c_char;
+
+const FMI2_ERROR: Fmi2Status = 3;
+const FMI2_TRUE: Fmi2Boolean = 1;
+const FMI2_FALSE: Fmi2Boolean = 0;
+/// `fmi2Type`: the value of `fmi2CoSimulation`.
+const FMI2_COSIMULATION: c_int = 1;
+/// `fmi2StatusKind` values.
+const FMI2_LAST_SUCCESSFUL_TIME: c_int = 2;
+const FMI2_TERMINATED: c_int = 3;
+
+type LoggerCallback =
+    unsafe extern "C" fn(*mut c_void, Fmi2String, Fmi2Status, Fmi2String, Fmi2String, ...);
+
+/// `fmi2CallbackFunctions`; any function field may be NULL.
+#[repr(C)]
+pub struct CallbackFunctions {
+    logger: Option<LoggerCallback>,
+    allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
+    free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
+    step_finished: Option<unsafe extern "C" fn(*mut c_void, Fmi2Status)>,
+    component_environment: *mut c_void,
+}
+
+fn status_code(status: Status) -> Fmi2Status {
+    status as Fmi2Status
+}
+
+/// Forwards messages to the importer's logger callback.
+struct CallbackLogger {
+    callback: LoggerCallback,
+    environment: *mut c_void,
+    instance_name: CString,
+}
+
+// The environment pointer is the importer's, handed back untouched; an instance is used by one
+// thread at a time as the standard requires.
+unsafe impl Send for CallbackLogger {}
+
+impl Logger for CallbackLogger {
+    fn log(&self, status: Status, category: &str, message: &str) {
+        let category = CString::new(category).unwrap_or_default();
+        let message = CString::new(message.replace('\0', " ")).unwrap_or_default();
+        // SAFETY: the callback is the importer's logger; "%s" consumes exactly one string.
+        unsafe {
+            (self.callback)(
+                self.environment,
+                self.instance_name.as_ptr(),
+                status_code(status),
+                category.as_ptr(),
+                c"%s".as_ptr(),
+                message.as_ptr(),
+            )
+        }
+    }
+}
+
+/// What an `fmi2Component` points to. The magic number catches a freed or foreign pointer
+/// in the common cases before it is used.
+struct Component {
+    magic: u64,
+    instance: Instance,
+}
+
+const MAGIC: u64 = 0x4252_414b_4547_524e;
+
+/// The component behind `c`, if `c` looks like one of ours.
+unsafe fn component<'a>(c: Fmi2Component) -> Option<&'a mut Component> {
+    let component = unsafe { (c as *mut Component).as_mut()? };
+    (component.magic == MAGIC).then_some(component)
+}
+
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".into())
+}
+
+/// Runs `body` on the instance behind `c` once the call sequence allows `call`; a panic becomes
+/// fmi2Fatal with a message instead of unwinding into the host.
+unsafe fn with_instance(
+    c: Fmi2Component,
+    call: Call,
+    name: &str,
+    body: impl FnOnce(&mut Instance) -> Status,
+) -> Fmi2Status {
+    let Some(component) = (unsafe { component(c) }) else {
+        return FMI2_ERROR;
+    };
+    let instance = &mut component.instance;
+    if let Err(status) = instance.check(call, name) {
+        return status_code(status);
+    }
+    match catch_unwind(AssertUnwindSafe(|| body(instance))) {
+        Ok(status) => status_code(status),
+        Err(payload) => status_code(instance.fail(
+            name,
+            &format!("internal error: {}", panic_message(payload.as_ref())),
+        )),
+    }
+}
+
+/// `ptr[0..n]` as a slice; refuses NULL with `n > 0`.
+unsafe fn input_slice<'a, T>(
+    instance: &Instance,
+    name: &str,
+    what: &str,
+    ptr: *const T,
+    n: usize,
+) -> Result<&'a [T], Status> {
+    if n == 0 {
+        Ok(&[])
+    } else if ptr.is_null() {
+        Err(instance.refuse(name, &format!("{what} is NULL with {n} elements")))
+    } else {
+        // SAFETY: the importer promises n readable elements.
+        Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
+    }
+}
+
+unsafe fn output_slice<'a, T>(
+    instance: &Instance,
+    name: &str,
+    what: &str,
+    ptr: *mut T,
+    n: usize,
+) -> Result<&'a mut [T], Status> {
+    if n == 0 {
+        Ok(&mut [])
+    } else if ptr.is_null() {
+        Err(instance.refuse(name, &format!("{what} is NULL with {n} elements")))
+    } else {
+        // SAFETY: the importer promises n writable elements.
+        Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
+    }
+}
+
+/// A C string argument, if present and UTF-8.
+unsafe fn text<'a>(s: Fmi2String) -> Option<&'a str> {
+    if s.is_null() {
+        None
+    } else {
+        unsafe { CStr::from_ptr(s) }.to_str().ok()
+    }
+}
+
+macro_rules! try_status {
+    ($e:expr) => {
+        match $e {
+            Ok(v) => v,
+            Err(status) => return status,
+        }
+    };
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+#[unsafe(no_mangle)]
+pub extern "C" fn fmi2GetVersion() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Instantiate(
+    instance_name: Fmi2String,
+    fmu_type: c_int,
+    fmu_guid: Fmi2String,
+    _fmu_resource_location: Fmi2String,
+    functions: *const CallbackFunctions,
+    _visible: Fmi2Boolean,
+    logging_on: Fmi2Boolean,
+) -> Fmi2Component {
+    let result = catch_unwind(|| {
+        // SAFETY: the importer passes a valid callbacks struct or NULL.
+        let functions = unsafe { functions.as_ref() }?;
+        let name = unsafe { text(instance_name) }.unwrap_or("");
+        let logger: Box<dyn Logger> = match functions.logger {
+            Some(callback) => Box::new(CallbackLogger {
+                callback,
+                environment: functions.component_environment,
+                instance_name: CString::new(if name.is_empty() { "?" } else { name })
+                    .unwrap_or_default(),
+            }),
+            None => Box::new(Silent),
+        };
+        let instance = Instance::new("fmi2", logger, logging_on != FMI2_FALSE);
+        let problem = if name.is_empty() {
+            Some("instanceName is NULL or empty".to_string())
+        } else if fmu_type != FMI2_COSIMULATION {
+            Some(format!(
+                "fmuType {fmu_type} is not fmi2CoSimulation ({FMI2_COSIMULATION}): {} supports Co-Simulation only",
+                md::MODEL_IDENTIFIER
+            ))
+        } else {
+            match unsafe { text(fmu_guid) } {
+                Some(guid) if guid == md::GUID => None,
+                guid => Some(format!(
+                    "fmuGUID {guid:?} does not match this binary's {:?}: the modelDescription.xml and binary are of different versions",
+                    md::GUID
+                )),
+            }
+        };
+        if let Some(problem) = problem {
+            instance.refuse("Instantiate", &problem);
+            return None;
+        }
+        let component = Box::new(Component {
+            magic: MAGIC,
+            instance,
+        });
+        Some(Box::into_raw(component) as Fmi2Component)
+    });
+    result.ok().flatten().unwrap_or(std::ptr::null_mut())
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
+    let _ = catch_unwind(|| {
+        if let Some(component) = unsafe { component(c) } {
+            component.magic = 0;
+            // SAFETY: allocated by fmi2Instantiate with Box::into_raw.
+            drop(unsafe { Box::from_raw(component as *mut Component) });
+        }
+    });
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetDebugLogging(
+    c: Fmi2Component,
+    logging_on: Fmi2Boolean,
+    n_categories: usize,
+    categories: *const Fmi2String,
+) -> Fmi2Status {
+    const NAME: &str = "SetDebugLogging";
+    unsafe {
+        with_instance(c, Call::SetDebugLogging, NAME, |instance| {
+            let pointers = try_status!(input_slice(
+                instance,
+                NAME,
+                "categories[]",
+                categories,
+                n_categories
+            ));
+            let mut names = Vec::with_capacity(pointers.len());
+            for &p in pointers {
+                match text(p) {
+                    Some(name) => names.push(name),
+                    None => return instance.refuse(NAME, "a category name is NULL or not UTF-8"),
+                }
+            }
+            instance.set_debug_logging(logging_on != FMI2_FALSE, &names)
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetupExperiment(
+    c: Fmi2Component,
+    _tolerance_defined: Fmi2Boolean,
+    _tolerance: f64,
+    start_time: f64,
+    stop_time_defined: Fmi2Boolean,
+    stop_time: f64,
+) -> Fmi2Status {
+    unsafe {
+        with_instance(c, Call::SetupExperiment, "SetupExperiment", |instance| {
+            instance.setup_experiment(
+                start_time,
+                (stop_time_defined != FMI2_FALSE).then_some(stop_time),
+            )
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2Status {
+    unsafe {
+        with_instance(
+            c,
+            Call::EnterInitializationMode,
+            "EnterInitializationMode",
+            |instance| instance.enter_initialization(),
+        )
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Status {
+    unsafe {
+        with_instance(
+            c,
+            Call::ExitInitializationMode,
+            "ExitInitializationMode",
+            |instance| instance.exit_initialization(),
+        )
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Terminate(c: Fmi2Component) -> Fmi2Status {
+    unsafe {
+        with_instance(c, Call::Terminate, "Terminate", |instance| {
+            instance.terminate()
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
+    unsafe { with_instance(c, Call::Reset, "Reset", |instance| instance.reset()) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetReal(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *mut f64,
+) -> Fmi2Status {
+    const NAME: &str = "GetReal";
+    unsafe {
+        with_instance(c, Call::GetReal, NAME, |instance| {
+            let vrs = try_status!(input_slice(instance, NAME, "vr[]", vr, nvr));
+            let values = try_status!(output_slice(instance, NAME, "value[]", value, nvr));
+            instance.get_real(vrs, values)
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetInteger(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *mut c_int,
+) -> Fmi2Status {
+    const NAME: &str = "GetInteger";
+    unsafe {
+        with_instance(c, Call::GetInteger, NAME, |instance| {
+            let vrs = try_status!(input_slice(instance, NAME, "vr[]", vr, nvr));
+            let values = try_status!(output_slice(instance, NAME, "value[]", value, nvr));
+            instance.get_integer(vrs, values)
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetBoolean(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *mut Fmi2Boolean,
+) -> Fmi2Status {
+    const NAME: &str = "GetBoolean";
+    unsafe {
+        with_instance(c, Call::GetBoolean, NAME, |instance| {
+            let vrs = try_status!(input_slice(instance, NAME, "vr[]", vr, nvr));
+            let values = try_status!(output_slice(instance, NAME, "value[]", value, nvr));
+            for (vr, value) in vrs.iter().zip(values.iter_mut()) {
+                let mut b = [false];
+                let status = instance.get_boolean(std::slice::from_ref(vr), &mut b);
+                if status != Status::Ok {
+                    return status;
+                }
+                *value = if b[0] { FMI2_TRUE } else { FMI2_FALSE };
+            }
+            Status::Ok
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetString(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *mut Fmi2String,
+) -> Fmi2Status {
+    const NAME: &str = "GetString";
+    unsafe {
+        with_instance(c, Call::GetString, NAME, |instance| {
+            let vrs = try_status!(input_slice(instance, NAME, "vr[]", vr, nvr));
+            let _ = try_status!(output_slice(instance, NAME, "value[]", value, nvr));
+            match vrs.first() {
+                None => Status::Ok,
+                Some(vr) => instance.refuse(
+                    NAME,
+                    &format!("no String variable has value reference {vr}"),
+                ),
+            }
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetReal(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *const f64,
+) -> Fmi2Status {
+    const NAME: &str = "SetReal";
+    unsafe {
+        with_instance(c, Call::SetReal, NAME, |instance| {
+            let vrs = try_status!(input_slice(instance, NAME, "vr[]", vr, nvr));
+            let values = try_status!(input_slice(instance, NAME, "value[]", value, nvr));
+            instance.set_real(vrs, values)
+        })
+    }
+}
+
+/// The setters of types that have no settable variable: each checks its arguments and refuses
+/// the first value reference by name.
+macro_rules! refusing_setter {
+    ($fn:ident, $call:ident, $name:literal, $kind:literal, $ty:ty) => {
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $fn(
+            c: Fmi2Component,
+            vr: *const Fmi2ValueReference,
+            nvr: usize,
+            value: *const $ty,
+        ) -> Fmi2Status {
+            unsafe {
+                with_instance(c, Call::$call, $name, |instance| {
+                    let vrs = try_status!(input_slice(instance, $name, "vr[]", vr, nvr));
+                    let _ = try_status!(input_slice(instance, $name, "value[]", value, nvr));
+                    instance.refuse_set($name, $kind, vrs)
+                })
+            }
+        }
+    };
+}
+
+refusing_setter!(fmi2SetInteger, SetInteger, "SetInteger", "Integer", c_int);
+refusing_setter!(
+    fmi2SetBoolean,
+    SetBoolean,
+    "SetBoolean",
+    "Boolean",
+    Fmi2Boolean
+);
+refusing_setter!(fmi2SetString, SetString, "SetString", "String", Fmi2String);
+
+/// Functions of capabilities the modelDescription does not declare: they check the call
+/// sequence, then refuse with the reason.
+macro_rules! undeclared {
+    ($fn:ident($($arg:ident: $ty:ty),*), $call:ident, $name:literal, $reason:literal) => {
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn $fn(c: Fmi2Component, $($arg: $ty),*) -> Fmi2Status {
+            $(let _ = $arg;)*
+            unsafe { with_instance(c, Call::$call, $name, |instance| instance.refuse($name, $reason)) }
+        }
+    };
+}
+
+undeclared!(fmi2GetFMUstate(_state: *mut *mut c_void), GetFmuState, "GetFMUstate",
+    "canGetAndSetFMUstate is false in the modelDescription");
+undeclared!(fmi2SetFMUstate(_state: *mut c_void), SetFmuState, "SetFMUstate",
+    "canGetAndSetFMUstate is false in the modelDescription");
+undeclared!(fmi2FreeFMUstate(_state: *mut *mut c_void), FreeFmuState, "FreeFMUstate",
+    "canGetAndSetFMUstate is false in the modelDescription");
+undeclared!(fmi2SerializedFMUstateSize(_state: *mut c_void, _size: *mut usize), SerializedFmuStateSize,
+    "SerializedFMUstateSize", "canSerializeFMUstate is false in the modelDescription");
+undeclared!(fmi2SerializeFMUstate(_state: *mut c_void, _bytes: *mut c_char, _size: usize), SerializeFmuState,
+    "SerializeFMUstate", "canSerializeFMUstate is false in the modelDescription");
+undeclared!(fmi2DeSerializeFMUstate(_bytes: *const c_char, _size: usize, _state: *mut *mut c_void),
+    DeserializeFmuState, "DeSerializeFMUstate", "canSerializeFMUstate is false in the modelDescription");
+undeclared!(fmi2GetDirectionalDerivative(_unknowns: *const Fmi2ValueReference, _n_unknowns: usize,
+    _knowns: *const Fmi2ValueReference, _n_knowns: usize, _dv_known: *const f64, _dv_unknown: *mut f64),
+    GetDirectionalDerivative, "GetDirectionalDerivative",
+    "providesDirectionalDerivative is false in the modelDescription");
+undeclared!(fmi2SetRealInputDerivatives(_vr: *const Fmi2ValueReference, _nvr: usize, _order: *const c_int,
+    _value: *const f64), SetRealInputDerivatives, "SetRealInputDerivatives",
+    "canInterpolateInputs is false in the modelDescription");
+undeclared!(fmi2GetRealOutputDerivatives(_vr: *const Fmi2ValueReference, _nvr: usize, _order: *const c_int,
+    _value: *mut f64), GetRealOutputDerivatives, "GetRealOutputDerivatives",
+    "maxOutputDerivativeOrder is 0 in the modelDescription");
+undeclared!(
+    fmi2CancelStep(),
+    CancelStep,
+    "CancelStep",
+    "fmi2DoStep is synchronous: there is no step in progress to cancel"
+);
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2DoStep(
+    c: Fmi2Component,
+    current_communication_point: f64,
+    communication_step_size: f64,
+    _no_set_fmu_state_prior_to_current_point: Fmi2Boolean,
+) -> Fmi2Status {
+    unsafe {
+        with_instance(c, Call::DoStep, "DoStep", |instance| {
+            instance.do_step(current_communication_point, communication_step_size)
+        })
+    }
+}
+
+/// Status queries: `kind` selects what is asked; only some kinds have an answer for a
+/// synchronous slave, the others get fmi2Discard.
+unsafe fn status_query<T>(
+    c: Fmi2Component,
+    name: &str,
+    value: *mut T,
+    answer: impl FnOnce(&Instance) -> Option<T>,
+    unanswerable: &str,
+) -> Fmi2Status {
+    unsafe {
+        with_instance(c, Call::GetStatus, name, |instance| {
+            let Some(slot) = value.as_mut() else {
+                return instance.refuse(name, "value is NULL");
+            };
+            match answer(instance) {
+                Some(v) => {
+                    *slot = v;
+                    Status::Ok
+                }
+                None => {
+                    instance.log(
+                        Status::Discard,
+                        Category::StatusWarning,
+                        &format!("fmi2{name}: {unanswerable}"),
+                    );
+                    Status::Discard
+                }
+            }
+        })
+    }
+}
+
+const SYNCHRONOUS: &str =
+    "this status kind is not provided: fmi2DoStep is synchronous and never returns fmi2Pending";
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetStatus(
+    c: Fmi2Component,
+    _kind: c_int,
+    value: *mut Fmi2Status,
+) -> Fmi2Status {
+    unsafe { status_query(c, "GetStatus", value, |_| None, SYNCHRONOUS) }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetRealStatus(
+    c: Fmi2Component,
+    kind: c_int,
+    value: *mut f64,
+) -> Fmi2Status {
+    unsafe {
+        status_query(
+            c,
+            "GetRealStatus",
+            value,
+            |instance| (kind == FMI2_LAST_SUCCESSFUL_TIME).then(|| instance.last_successful_time()),
+            "only fmi2LastSuccessfulTime is provided",
+        )
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetIntegerStatus(
+    c: Fmi2Component,
+    _kind: c_int,
+    value: *mut c_int,
+) -> Fmi2Status {
+    unsafe {
+        status_query(
+            c,
+            "GetIntegerStatus",
+            value,
+            |_| None,
+            "no Integer status kind is defined",
+        )
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetBooleanStatus(
+    c: Fmi2Component,
+    kind: c_int,
+    value: *mut Fmi2Boolean,
+) -> Fmi2Status {
+    unsafe {
+        status_query(
+            c,
+            "GetBooleanStatus",
+            value,
+            // The slave never asks to end the simulation by itself.
+            |_| (kind == FMI2_TERMINATED).then_some(FMI2_FALSE),
+            "only fmi2Terminated is provided",
+        )
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetStringStatus(
+    c: Fmi2Component,
+    _kind: c_int,
+    value: *mut Fmi2String,
+) -> Fmi2Status {
+    unsafe { status_query(c, "GetStringStatus", value, |_| None, SYNCHRONOUS) }
+}

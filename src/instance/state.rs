@@ -1,0 +1,138 @@
+//! The instance's call-sequence rules as data: one allowed-phases mask per call, checked in one
+//! place (FMI 2.0 section 4.2.4, Co-Simulation state machine; FMI 3.0 has the same phases).
+
+/// Where the instance is in its life cycle. A bit each, so that masks are unions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u16)]
+pub enum Phase {
+    Instantiated = 1 << 0,
+    InitializationMode = 1 << 1,
+    StepComplete = 1 << 2,
+    StepInProgress = 1 << 3,
+    StepFailed = 1 << 4,
+    StepCanceled = 1 << 5,
+    Terminated = 1 << 6,
+    Error = 1 << 7,
+    Fatal = 1 << 8,
+}
+
+use Phase::*;
+
+const fn mask(phases: &[Phase]) -> u16 {
+    let mut bits = 0;
+    let mut i = 0;
+    while i < phases.len() {
+        bits |= phases[i] as u16;
+        i += 1;
+    }
+    bits
+}
+
+const ALIVE: u16 = mask(&[
+    Instantiated,
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    StepCanceled,
+    Terminated,
+    Error,
+]);
+const READABLE: u16 = mask(&[
+    InitializationMode,
+    StepComplete,
+    StepFailed,
+    StepCanceled,
+    Terminated,
+    Error,
+]);
+const SETTABLE: u16 = mask(&[Instantiated, InitializationMode, StepComplete]);
+const STEPPING: u16 = mask(&[StepComplete, StepInProgress, StepFailed, Terminated]);
+
+/// Every call on an instance, with the phases it is allowed in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Call {
+    SetDebugLogging,
+    FreeInstance,
+    SetupExperiment,
+    EnterInitializationMode,
+    ExitInitializationMode,
+    Terminate,
+    Reset,
+    GetReal,
+    GetInteger,
+    GetBoolean,
+    GetString,
+    SetReal,
+    SetInteger,
+    SetBoolean,
+    SetString,
+    GetFmuState,
+    SetFmuState,
+    FreeFmuState,
+    SerializedFmuStateSize,
+    SerializeFmuState,
+    DeserializeFmuState,
+    GetDirectionalDerivative,
+    SetRealInputDerivatives,
+    GetRealOutputDerivatives,
+    DoStep,
+    CancelStep,
+    GetStatus,
+}
+
+impl Call {
+    /// The phases in which the call is allowed.
+    pub const fn allowed(self) -> u16 {
+        match self {
+            Call::SetDebugLogging => ALIVE | StepInProgress as u16,
+            Call::FreeInstance | Call::Reset => ALIVE,
+            Call::SetupExperiment | Call::EnterInitializationMode => Instantiated as u16,
+            Call::ExitInitializationMode => InitializationMode as u16,
+            Call::Terminate => mask(&[StepComplete, StepFailed]),
+            Call::GetReal | Call::GetInteger | Call::GetBoolean | Call::GetString => READABLE,
+            Call::GetDirectionalDerivative => READABLE,
+            Call::SetReal | Call::SetInteger | Call::SetBoolean | Call::SetString => SETTABLE,
+            Call::SetRealInputDerivatives => SETTABLE,
+            Call::GetFmuState
+            | Call::SetFmuState
+            | Call::FreeFmuState
+            | Call::SerializedFmuStateSize
+            | Call::SerializeFmuState
+            | Call::DeserializeFmuState => ALIVE,
+            Call::GetRealOutputDerivatives => {
+                mask(&[StepComplete, StepFailed, StepCanceled, Terminated, Error])
+            }
+            Call::DoStep => StepComplete as u16,
+            Call::CancelStep => StepInProgress as u16,
+            Call::GetStatus => STEPPING,
+        }
+    }
+
+    /// Whether the call is allowed in `phase`.
+    pub const fn allowed_in(self, phase: Phase) -> bool {
+        self.allowed() & phase as u16 != 0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn masks_follow_the_standard_table() {
+        // FMI 2.0 section 4.2.4: a few rows read off the table.
+        assert!(Call::DoStep.allowed_in(StepComplete));
+        assert!(!Call::DoStep.allowed_in(InitializationMode));
+        assert!(!Call::DoStep.allowed_in(Terminated));
+        assert!(Call::SetReal.allowed_in(Instantiated));
+        assert!(!Call::SetReal.allowed_in(Terminated));
+        assert!(!Call::GetReal.allowed_in(Instantiated));
+        assert!(Call::GetReal.allowed_in(Error));
+        assert!(!Call::Terminate.allowed_in(Error));
+        assert!(Call::Reset.allowed_in(Error));
+        assert!(!Call::Reset.allowed_in(Fatal));
+        assert!(!Call::SetupExperiment.allowed_in(InitializationMode));
+        assert!(Call::CancelStep.allowed_in(StepInProgress));
+        assert!(!Call::CancelStep.allowed_in(StepComplete));
+    }
+}

@@ -1,0 +1,159 @@
+//! Physics against the paper's published numbers and hand-checked states.
+
+use super::*;
+
+/// Agreement with a value as the paper prints it: within 1 %, or within half a unit of the
+/// last printed digit (the table's own rounding).
+fn agrees_with_published(computed: f64, published: &str) -> bool {
+    let value: f64 = published.parse().unwrap();
+    let decimals = published.split('.').nth(1).map_or(0, str::len);
+    let half_unit = 0.5 * 10f64.powi(-(decimals as i32));
+    (computed - value).abs() <= (0.01 * value.abs()).max(half_unit)
+}
+
+fn check_modes(computed: &[Mode], frequencies: &[&str], dampings: &[&str], undamped_first: bool) {
+    let modes: Vec<&Mode> = ModalAnalysis::oscillatory(computed).collect();
+    assert_eq!(modes.len(), frequencies.len(), "{computed:?}");
+    for (i, (mode, published)) in modes.iter().zip(frequencies).enumerate() {
+        let f = if undamped_first && i == 0 {
+            mode.undamped_hz
+        } else {
+            mode.damped_hz
+        };
+        assert!(
+            agrees_with_published(f, published),
+            "mode {i}: {f} Hz vs {published}"
+        );
+    }
+    for (mode, published) in modes.iter().zip(dampings) {
+        assert!(
+            agrees_with_published(mode.damping_ratio, published),
+            "damping {} vs {published}",
+            mode.damping_ratio
+        );
+    }
+}
+
+#[test]
+fn automatic_modes_match_the_paper() {
+    let m = modal_analysis(&Parameters::AUTOMATIC);
+    check_modes(
+        &m.slipping,
+        &["4.3", "34.5", "95.4"],
+        &["0.05", "0.05", "0.02"],
+        false,
+    );
+    check_modes(
+        &m.sticking,
+        &["2.4", "4.6", "54.6"],
+        &["0.095", "0.045", "0.033"],
+        false,
+    );
+    // Slipping adds a rigid-body rotation (eigenvalue 0) and its drag decay.
+    let real: Vec<_> = m.slipping.iter().filter(|m| m.damped_hz == 0.0).collect();
+    assert_eq!(real.len(), 2);
+    assert!(real.iter().any(|m| m.undamped_hz < 1e-9));
+}
+
+#[test]
+fn manual_modes_match_the_paper() {
+    let m = modal_analysis(&Parameters::MANUAL);
+    check_modes(&m.slipping, &["9.57", "33.1", "95.4"], &[], false);
+    // The paper's first MT sticking mode (2.4 Hz) is the undamped frequency of a mode that
+    // dt = 600 damps heavily (damped: 2.31 Hz).
+    check_modes(&m.sticking, &["2.4", "10.4", "53.7"], &[], true);
+}
+
+#[test]
+fn the_at_caption_jb_would_contradict_the_published_brake_mode() {
+    // The Figure 3 caption prints Jb = 0.119; the published 95.4 Hz needs 0.189.
+    let caption = Parameters {
+        jb: 0.119,
+        ..Parameters::AUTOMATIC
+    };
+    let m = modal_analysis(&caption);
+    let top = ModalAnalysis::oscillatory(&m.slipping)
+        .last()
+        .unwrap()
+        .damped_hz;
+    assert!(!agrees_with_published(top, "95.4"), "{top}");
+}
+
+#[test]
+fn static_equilibrium_balances_the_loads() {
+    for p in [Parameters::AUTOMATIC, Parameters::MANUAL] {
+        let (td, tv) = (76.8, 12.5);
+        let x = static_equilibrium(&p, td, tv);
+        let acc = sticking_accelerations(&p, &x, td, tv);
+        for a in acc {
+            assert!(a.abs() < 1e-9, "{acc:?}");
+        }
+        // At rest the pad carries the whole load and the brake mount reacts it: kb theta_b.
+        let torque = sticking_torque(&p, &x);
+        assert!((torque - (td + tv)).abs() < 1e-9, "{torque}");
+        assert!((p.kb * x[index::BRAKE_ANGLE] - (td + tv)).abs() < 1e-9);
+        // The slip line of paper Eq. 8: 76.8 / (0.12 * 0.6) = 1066.67 N for the AT load.
+        assert!((slip_line(&p, 76.8, 0.0) - 76.8 / 0.072).abs() < 1e-9);
+    }
+}
+
+#[test]
+fn sticking_system_is_the_constrained_slipping_system() {
+    // With friction equal to the sticking torque, the slipping equations give rotor and brake
+    // the same acceleration: Eq. 10 and Eq. 11 are consistent.
+    let p = Parameters::AUTOMATIC;
+    let mut x = State::from([0.01, 0.003, 0.002, -0.004, 0.3, 0.2, 0.2, -0.1]);
+    x[index::BRAKE_SPEED] = x[index::ROTOR_SPEED];
+    let t = sticking_torque(&p, &x);
+    let slip = slipping_accelerations(&p, &x, 50.0, 10.0, t);
+    let stick = sticking_accelerations(&p, &x, 50.0, 10.0);
+    for i in 0..4 {
+        assert!(
+            (slip[i] - stick[i]).abs() < 1e-9 * (1.0 + stick[i].abs()),
+            "{slip:?} {stick:?}"
+        );
+    }
+    // The reduced system reproduces the full equations.
+    let (y, offset) = reduce_sticking(&x);
+    let system = sticking_system(&p);
+    let rate = system.a * y + system.g * SVector::from([50.0, 10.0, offset, 900.0]);
+    assert!((rate[3] - stick[0]).abs() < 1e-9 && (rate[4] - stick[1]).abs() < 1e-9);
+    assert!((rate[5] - stick[3]).abs() < 1e-9);
+    let (c, d) = sticking_torque_functional(&p);
+    assert!((c.dot(&y) + d[2] * offset - t).abs() < 1e-9);
+}
+
+#[test]
+fn friction_law_decides_at_zero_slip() {
+    assert_eq!(zero_slip_contact(50.0, 60.0), Contact::Sticking);
+    assert_eq!(zero_slip_contact(-60.0, 60.0), Contact::Sticking);
+    assert_eq!(
+        zero_slip_contact(70.0, 60.0),
+        Contact::Slipping(Direction::Forward)
+    );
+    assert_eq!(
+        zero_slip_contact(-70.0, 60.0),
+        Contact::Slipping(Direction::Backward)
+    );
+    assert_eq!(effective_normal_force(-5.0), 0.0);
+}
+
+#[test]
+fn parameters_outside_physics_are_named() {
+    let bad = Parameters {
+        kb: 0.0,
+        ..Parameters::AUTOMATIC
+    };
+    assert_eq!(bad.validate().unwrap_err().name, "kb");
+    let bad = Parameters {
+        mu_s: 0.3,
+        ..Parameters::AUTOMATIC
+    };
+    assert_eq!(bad.validate().unwrap_err().name, "mu_s");
+    let bad = Parameters {
+        cb: f64::NAN,
+        ..Parameters::AUTOMATIC
+    };
+    assert_eq!(bad.validate().unwrap_err().rule, "must be finite");
+    assert!(Parameters::MANUAL.validate().is_ok());
+}
