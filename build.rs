@@ -352,6 +352,17 @@ fn generate(d: &Description) -> String {
         .unwrap();
     }
     writeln!(w, "        }}\n    }}\n}}").unwrap();
+    writeln!(w, "impl Inputs {{\n    /// Every input zero (a container for input derivatives).\n    pub const ZERO: Inputs = Inputs {{").unwrap();
+    for v in by("input") {
+        writeln!(w, "        {}: 0.0,", snake_case(&v.name)).unwrap();
+    }
+    writeln!(w, "    }};\n").unwrap();
+    writeln!(w, "    /// The inputs `h` seconds on along `slopes`.\n    pub fn advanced(&self, slopes: &Inputs, h: f64) -> Inputs {{\n        Inputs {{").unwrap();
+    for v in by("input") {
+        let f = snake_case(&v.name);
+        writeln!(w, "            {f}: self.{f} + slopes.{f} * h,").unwrap();
+    }
+    writeln!(w, "        }}\n    }}\n}}").unwrap();
 
     // Parameters are the physics' own struct: this literal must name every field it has.
     writeln!(

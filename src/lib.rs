@@ -7,7 +7,7 @@
 //! - [`instance`]: the FMI-version-independent instance (variables, state machine, logging);
 //! - `fmi2`: the FMI 2.0 C ABI, the only place with `unsafe`.
 
-mod fmi2;
+pub mod fmi2;
 pub mod instance;
 pub mod model_description;
 pub mod physics;

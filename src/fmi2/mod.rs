@@ -5,7 +5,7 @@
 
 #![allow(non_snake_case, clippy::missing_safety_doc)]
 
-use crate::instance::{Call, Category, Instance, Logger, Silent, Status};
+use crate::instance::{Call, Category, Instance, Logger, Silent, Snapshot, Status};
 use crate::model_description as md;
 use std::ffi::{CStr, CString, c_char, c_int, c_uint, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
@@ -162,6 +162,46 @@ unsafe fn text<'a>(s: Fmi2String) -> Option<&'a str> {
     }
 }
 
+/// The local path of a `file:` URI (`file:///abs`, `file:/abs`, `file://localhost/abs`),
+/// percent-decoded.
+fn resource_path(uri: &str) -> Result<std::path::PathBuf, String> {
+    let rest = uri
+        .strip_prefix("file:")
+        .ok_or_else(|| format!("{uri:?} is not a file: URI"))?;
+    let path = match rest.strip_prefix("//") {
+        Some(authority_and_path) => {
+            let slash = authority_and_path
+                .find('/')
+                .unwrap_or(authority_and_path.len());
+            let (host, path) = authority_and_path.split_at(slash);
+            if !(host.is_empty() || host == "localhost") {
+                return Err(format!("{uri:?} names a remote host"));
+            }
+            path
+        }
+        None => rest,
+    };
+    let bytes = path.as_bytes();
+    let mut decoded = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b'%' {
+            let hex = bytes
+                .get(i + 1..i + 3)
+                .and_then(|h| std::str::from_utf8(h).ok())
+                .and_then(|h| u8::from_str_radix(h, 16).ok())
+                .ok_or_else(|| format!("{uri:?} has a bad percent escape"))?;
+            decoded.push(hex);
+            i += 3;
+        } else {
+            decoded.push(bytes[i]);
+            i += 1;
+        }
+    }
+    let path = String::from_utf8(decoded).map_err(|_| format!("{uri:?} decodes to non-UTF-8"))?;
+    Ok(std::path::PathBuf::from(path))
+}
+
 macro_rules! try_status {
     ($e:expr) => {
         match $e {
@@ -186,7 +226,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
     instance_name: Fmi2String,
     fmu_type: c_int,
     fmu_guid: Fmi2String,
-    _fmu_resource_location: Fmi2String,
+    fmu_resource_location: Fmi2String,
     functions: *const CallbackFunctions,
     _visible: Fmi2Boolean,
     logging_on: Fmi2Boolean,
@@ -216,7 +256,8 @@ pub unsafe extern "C" fn fmi2Instantiate(
             match unsafe { text(fmu_guid) } {
                 Some(guid) if guid == md::GUID => None,
                 guid => Some(format!(
-                    "fmuGUID {guid:?} does not match this binary's {:?}: the modelDescription.xml and binary are of different versions",
+                    "fmuGUID {} does not match this binary's {}: the modelDescription.xml and binary are of different versions",
+                    guid.unwrap_or("(NULL)"),
                     md::GUID
                 )),
             }
@@ -224,6 +265,18 @@ pub unsafe extern "C" fn fmi2Instantiate(
         if let Some(problem) = problem {
             instance.refuse("Instantiate", &problem);
             return None;
+        }
+        // The model needs no resources; a location that is not a file URI is only worth a note.
+        if !fmu_resource_location.is_null()
+            && let Err(e) = unsafe { text(fmu_resource_location) }
+                .ok_or_else(|| "is not UTF-8".to_string())
+                .and_then(resource_path)
+        {
+            instance.log(
+                Status::Warning,
+                Category::StatusWarning,
+                &format!("fmi2Instantiate: fmuResourceLocation {e}; the model needs no resources"),
+            );
         }
         let component = Box::new(Component {
             magic: MAGIC,
@@ -474,28 +527,10 @@ macro_rules! undeclared {
     };
 }
 
-undeclared!(fmi2GetFMUstate(_state: *mut *mut c_void), GetFmuState, "GetFMUstate",
-    "canGetAndSetFMUstate is false in the modelDescription");
-undeclared!(fmi2SetFMUstate(_state: *mut c_void), SetFmuState, "SetFMUstate",
-    "canGetAndSetFMUstate is false in the modelDescription");
-undeclared!(fmi2FreeFMUstate(_state: *mut *mut c_void), FreeFmuState, "FreeFMUstate",
-    "canGetAndSetFMUstate is false in the modelDescription");
-undeclared!(fmi2SerializedFMUstateSize(_state: *mut c_void, _size: *mut usize), SerializedFmuStateSize,
-    "SerializedFMUstateSize", "canSerializeFMUstate is false in the modelDescription");
-undeclared!(fmi2SerializeFMUstate(_state: *mut c_void, _bytes: *mut c_char, _size: usize), SerializeFmuState,
-    "SerializeFMUstate", "canSerializeFMUstate is false in the modelDescription");
-undeclared!(fmi2DeSerializeFMUstate(_bytes: *const c_char, _size: usize, _state: *mut *mut c_void),
-    DeserializeFmuState, "DeSerializeFMUstate", "canSerializeFMUstate is false in the modelDescription");
 undeclared!(fmi2GetDirectionalDerivative(_unknowns: *const Fmi2ValueReference, _n_unknowns: usize,
     _knowns: *const Fmi2ValueReference, _n_knowns: usize, _dv_known: *const f64, _dv_unknown: *mut f64),
     GetDirectionalDerivative, "GetDirectionalDerivative",
     "providesDirectionalDerivative is false in the modelDescription");
-undeclared!(fmi2SetRealInputDerivatives(_vr: *const Fmi2ValueReference, _nvr: usize, _order: *const c_int,
-    _value: *const f64), SetRealInputDerivatives, "SetRealInputDerivatives",
-    "canInterpolateInputs is false in the modelDescription");
-undeclared!(fmi2GetRealOutputDerivatives(_vr: *const Fmi2ValueReference, _nvr: usize, _order: *const c_int,
-    _value: *mut f64), GetRealOutputDerivatives, "GetRealOutputDerivatives",
-    "maxOutputDerivativeOrder is 0 in the modelDescription");
 undeclared!(
     fmi2CancelStep(),
     CancelStep,
@@ -620,4 +655,245 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
     value: *mut Fmi2String,
 ) -> Fmi2Status {
     unsafe { status_query(c, "GetStringStatus", value, |_| None, SYNCHRONOUS) }
+}
+
+/// What an `fmi2FMUstate` points to.
+struct FmuState {
+    magic: u64,
+    snapshot: Snapshot,
+}
+
+const STATE_MAGIC: u64 = 0x4247_5354_4154_4531;
+
+/// The FMU state behind `state`, if it looks like one of ours.
+unsafe fn fmu_state<'a>(state: *mut c_void) -> Option<&'a mut FmuState> {
+    let s = unsafe { (state as *mut FmuState).as_mut()? };
+    (s.magic == STATE_MAGIC).then_some(s)
+}
+
+/// Stores `snapshot` in `*slot`: reuses the FMU state already there, as the standard asks,
+/// or allocates one.
+unsafe fn store_state(
+    instance: &Instance,
+    name: &str,
+    slot: *mut *mut c_void,
+    snapshot: Snapshot,
+) -> Status {
+    let Some(slot) = (unsafe { slot.as_mut() }) else {
+        return instance.refuse(name, "FMUstate is NULL");
+    };
+    if slot.is_null() {
+        *slot = Box::into_raw(Box::new(FmuState {
+            magic: STATE_MAGIC,
+            snapshot,
+        })) as *mut c_void;
+        return Status::Ok;
+    }
+    match unsafe { fmu_state(*slot) } {
+        Some(existing) => {
+            existing.snapshot = snapshot;
+            Status::Ok
+        }
+        None => instance.refuse(
+            name,
+            "*FMUstate is neither NULL nor an FMU state of this FMU",
+        ),
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut *mut c_void) -> Fmi2Status {
+    const NAME: &str = "GetFMUstate";
+    unsafe {
+        with_instance(c, Call::GetFmuState, NAME, |instance| {
+            let snapshot = instance.snapshot();
+            store_state(instance, NAME, state, snapshot)
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: *mut c_void) -> Fmi2Status {
+    const NAME: &str = "SetFMUstate";
+    unsafe {
+        with_instance(c, Call::SetFmuState, NAME, |instance| {
+            match fmu_state(state) {
+                Some(s) => {
+                    let snapshot = s.snapshot.clone();
+                    instance.restore(&snapshot)
+                }
+                None => instance.refuse(NAME, "FMUstate is NULL or not an FMU state of this FMU"),
+            }
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, state: *mut *mut c_void) -> Fmi2Status {
+    const NAME: &str = "FreeFMUstate";
+    unsafe {
+        with_instance(c, Call::FreeFmuState, NAME, |instance| {
+            // NULL, or a pointer to NULL: nothing to free.
+            let Some(slot) = state.as_mut() else {
+                return Status::Ok;
+            };
+            if slot.is_null() {
+                return Status::Ok;
+            }
+            match fmu_state(*slot) {
+                Some(s) => {
+                    s.magic = 0;
+                    drop(Box::from_raw(s as *mut FmuState));
+                    *slot = std::ptr::null_mut();
+                    Status::Ok
+                }
+                None => instance.refuse(NAME, "*FMUstate is not an FMU state of this FMU"),
+            }
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+    c: Fmi2Component,
+    state: *mut c_void,
+    size: *mut usize,
+) -> Fmi2Status {
+    const NAME: &str = "SerializedFMUstateSize";
+    unsafe {
+        with_instance(c, Call::SerializedFmuStateSize, NAME, |instance| {
+            let (Some(s), Some(size)) = (fmu_state(state), size.as_mut()) else {
+                return instance.refuse(
+                    NAME,
+                    "FMUstate or size is NULL, or FMUstate is not of this FMU",
+                );
+            };
+            *size = s.snapshot.to_bytes().len();
+            Status::Ok
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SerializeFMUstate(
+    c: Fmi2Component,
+    state: *mut c_void,
+    bytes: *mut c_char,
+    size: usize,
+) -> Fmi2Status {
+    const NAME: &str = "SerializeFMUstate";
+    unsafe {
+        with_instance(c, Call::SerializeFmuState, NAME, |instance| {
+            let Some(s) = fmu_state(state) else {
+                return instance.refuse(NAME, "FMUstate is NULL or not an FMU state of this FMU");
+            };
+            let serialized = s.snapshot.to_bytes();
+            if size < serialized.len() {
+                return instance.refuse(
+                    NAME,
+                    &format!(
+                        "buffer of {size} bytes is smaller than the state's {} bytes",
+                        serialized.len()
+                    ),
+                );
+            }
+            let out = try_status!(output_slice(
+                instance,
+                NAME,
+                "serializedState[]",
+                bytes as *mut u8,
+                serialized.len()
+            ));
+            out.copy_from_slice(&serialized);
+            Status::Ok
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+    c: Fmi2Component,
+    bytes: *const c_char,
+    size: usize,
+    state: *mut *mut c_void,
+) -> Fmi2Status {
+    const NAME: &str = "DeSerializeFMUstate";
+    unsafe {
+        with_instance(c, Call::DeserializeFmuState, NAME, |instance| {
+            let bytes = try_status!(input_slice(
+                instance,
+                NAME,
+                "serializedState[]",
+                bytes as *const u8,
+                size
+            ));
+            match Snapshot::from_bytes(bytes) {
+                Ok(snapshot) => store_state(instance, NAME, state, snapshot),
+                Err(e) => instance.refuse(NAME, &e.to_string()),
+            }
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    order: *const c_int,
+    value: *const f64,
+) -> Fmi2Status {
+    const NAME: &str = "SetRealInputDerivatives";
+    unsafe {
+        with_instance(c, Call::SetRealInputDerivatives, NAME, |instance| {
+            let vrs = try_status!(input_slice(instance, NAME, "vr[]", vr, nvr));
+            let orders = try_status!(input_slice(instance, NAME, "order[]", order, nvr));
+            let values = try_status!(input_slice(instance, NAME, "value[]", value, nvr));
+            instance.set_input_derivatives(vrs, orders, values)
+        })
+    }
+}
+
+#[unsafe(no_mangle)]
+pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    order: *const c_int,
+    value: *mut f64,
+) -> Fmi2Status {
+    const NAME: &str = "GetRealOutputDerivatives";
+    unsafe {
+        with_instance(c, Call::GetRealOutputDerivatives, NAME, |instance| {
+            let vrs = try_status!(input_slice(instance, NAME, "vr[]", vr, nvr));
+            let orders = try_status!(input_slice(instance, NAME, "order[]", order, nvr));
+            let values = try_status!(output_slice(instance, NAME, "value[]", value, nvr));
+            instance.get_output_derivatives(vrs, orders, values)
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::resource_path;
+    use std::path::PathBuf;
+
+    #[test]
+    fn resource_locations_in_every_file_uri_form() {
+        // RFC 8089 forms that importers send (FMI 2.0 section 2.1.5 asks for a file URI).
+        for uri in [
+            "file:///tmp/a%20b/",
+            "file:/tmp/a%20b/",
+            "file://localhost/tmp/a%20b/",
+        ] {
+            assert_eq!(resource_path(uri), Ok(PathBuf::from("/tmp/a b/")), "{uri}");
+        }
+        assert_eq!(
+            resource_path("file:///opt/fmu/resources"),
+            Ok(PathBuf::from("/opt/fmu/resources"))
+        );
+        assert!(resource_path("http://example.org/x").is_err());
+        assert!(resource_path("file://server/share").is_err());
+        assert!(resource_path("file:///tmp/%zz").is_err());
+    }
 }

@@ -3,9 +3,11 @@
 //! methods; every refusal is logged here with a message that names the call.
 
 mod log;
+mod snapshot;
 mod state;
 
 pub use log::{Category, LogFilter, Logger, Silent, Status};
+pub use snapshot::{Snapshot, SnapshotError};
 pub use state::{Call, Phase};
 
 use crate::model_description::{self as md, Causality, Inputs, Outputs, Variability, VariableKind};
@@ -53,6 +55,23 @@ impl Clock {
     fn matches(now: f64, t: f64, h: f64) -> bool {
         (t - now).abs() <= TIME_TOLERANCE * h + 4.0 * f64::EPSILON * now.abs().max(t.abs())
     }
+}
+
+/// Whether `vr` is a Real input.
+fn is_input(vr: u32) -> bool {
+    md::variable(vr)
+        .is_some_and(|v| v.causality == Causality::Input && v.kind == VariableKind::Real)
+}
+
+/// Whether two parameter sets give the same linear dynamics (all but the friction law).
+fn same_dynamics(a: &Parameters, b: &Parameters) -> bool {
+    let friction_free = |p: &Parameters| Parameters {
+        rb: 0.0,
+        mu_s: 0.0,
+        mu_k: 0.0,
+        ..*p
+    };
+    friction_free(a) == friction_free(b)
 }
 
 /// The loads the inputs describe.
@@ -133,6 +152,8 @@ pub struct Instance {
     logger: Box<dyn Logger>,
     filter: LogFilter,
     inputs: Inputs,
+    /// First time derivatives of the inputs over the next step (`fmi2SetRealInputDerivatives`).
+    input_slopes: Inputs,
     parameters: Parameters,
     outputs: Outputs,
     outputs_stale: bool,
@@ -152,6 +173,7 @@ impl Instance {
             logger,
             filter: LogFilter::new(logging_on),
             inputs: Inputs::default(),
+            input_slopes: Inputs::ZERO,
             parameters: md::start_parameters(),
             outputs: Outputs::default(),
             outputs_stale: true,
@@ -300,7 +322,15 @@ impl Instance {
         }
         let loads = loads(&self.inputs);
         self.outputs = match &self.integrator {
-            Some(integrator) => outputs(integrator, &loads),
+            // Inputs set since the last step may already break a stick: show the contact that
+            // holds now (the next step switches at its start), so outputs never show a stick
+            // carrying more than the breakaway torque.
+            Some(integrator) if integrator.holds(&loads) => outputs(integrator, &loads),
+            Some(integrator) => {
+                let mut now = integrator.clone();
+                now.resolve_contact(&loads, &mut |_| {});
+                outputs(&now, &loads)
+            }
             // Initialization mode: the start state the current values would give.
             None if self.parameters.validate().is_ok() => {
                 let mut integrator = Integrator::at_equilibrium(&self.parameters, &loads);
@@ -457,7 +487,7 @@ impl Instance {
                 &format!("the step to {} would pass stopTime {stop}", now + h),
             );
         }
-        let ramp = LoadRamp::constant(loads(&self.inputs));
+        let ramp = self.ramp();
         let Some(integrator) = self.integrator.as_mut() else {
             return self.fail(CALL, "stepping without an integrator");
         };
@@ -482,6 +512,168 @@ impl Instance {
             );
         }
         self.clock.advance(h);
+        // Inputs move along their derivatives: the end of this step is where the next begins,
+        // unless the master sets new values.
+        self.inputs = self.inputs.advanced(&self.input_slopes, h);
+        self.outputs_stale = true;
+        Status::Ok
+    }
+
+    /// The loads over the next step: the inputs and their derivatives.
+    fn ramp(&self) -> LoadRamp {
+        LoadRamp {
+            start: loads(&self.inputs),
+            slope: loads(&self.input_slopes),
+        }
+    }
+
+    /// `fmi2SetRealInputDerivatives`: first derivatives of Real inputs; all or nothing.
+    pub fn set_input_derivatives(&mut self, vrs: &[u32], orders: &[i32], values: &[f64]) -> Status {
+        const CALL: &str = "SetRealInputDerivatives";
+        let mut slopes = self.input_slopes;
+        let mut parameters = self.parameters;
+        for ((&vr, &order), &value) in vrs.iter().zip(orders).zip(values) {
+            let Some(variable) = md::variable(vr).filter(|_| is_input(vr)) else {
+                return self.refuse(CALL, &format!("value reference {vr} is not a Real input"));
+            };
+            if order != 1 {
+                return self.refuse(
+                    CALL,
+                    &format!(
+                        "{}: derivative order {order} is not supported (only 1)",
+                        variable.name
+                    ),
+                );
+            }
+            if !value.is_finite() {
+                return self.refuse(
+                    CALL,
+                    &format!("d/dt {} = {value} is not finite; unchanged", variable.name),
+                );
+            }
+            *md::real_slot(&mut slopes, &mut parameters, vr).expect("input slot") = value;
+        }
+        self.input_slopes = slopes;
+        self.outputs_stale = true;
+        Status::Ok
+    }
+
+    /// `fmi2GetRealOutputDerivatives`: first time derivatives of the continuous outputs at the
+    /// current time (end of the last step).
+    pub fn get_output_derivatives(
+        &mut self,
+        vrs: &[u32],
+        orders: &[i32],
+        values: &mut [f64],
+    ) -> Status {
+        const CALL: &str = "GetRealOutputDerivatives";
+        let Some(integrator) = &self.integrator else {
+            return self.refuse(CALL, "no motion yet");
+        };
+        let (first, second, torque_rate) = integrator.rates(&self.ramp(), 0.0);
+        for ((&vr, &order), value) in vrs.iter().zip(orders).zip(values.iter_mut()) {
+            use md::vr::*;
+            use physics::index as index_of;
+            if order != 1 {
+                return self.refuse(
+                    CALL,
+                    &format!("derivative order {order} is not supported (only 1)"),
+                );
+            }
+            *value = match vr {
+                SLIP_VELOCITY => first[index_of::ROTOR_SPEED] - first[index_of::BRAKE_SPEED],
+                DRIVE_ANGLE => first[index_of::DRIVE_ANGLE],
+                ROTOR_ANGLE => first[index_of::ROTOR_ANGLE],
+                BRAKE_ANGLE => first[index_of::BRAKE_ANGLE],
+                TIRE_ANGLE => first[index_of::TIRE_ANGLE],
+                DRIVE_SPEED => first[index_of::DRIVE_SPEED],
+                ROTOR_SPEED => first[index_of::ROTOR_SPEED],
+                BRAKE_SPEED => first[index_of::BRAKE_SPEED],
+                TIRE_SPEED => first[index_of::TIRE_SPEED],
+                DRIVE_ACCELERATION => second[index_of::DRIVE_SPEED],
+                ROTOR_ACCELERATION => second[index_of::ROTOR_SPEED],
+                BRAKE_ACCELERATION => second[index_of::BRAKE_SPEED],
+                TIRE_ACCELERATION => second[index_of::TIRE_SPEED],
+                BRAKE_TORQUE => torque_rate,
+                _ => {
+                    return self.refuse(
+                        CALL,
+                        &format!("value reference {vr} is not a continuous Real output"),
+                    );
+                }
+            };
+        }
+        Status::Ok
+    }
+
+    /// `fmi2GetFMUstate`: everything that evolves or was set.
+    pub fn snapshot(&self) -> Snapshot {
+        let zero_outputs = Outputs::default();
+        Snapshot {
+            phase: self.phase,
+            start_time: self.start_time,
+            stop_time: self.stop_time,
+            clock: (self.clock.base, self.clock.step, self.clock.steps),
+            reals: snapshot::settable_reals()
+                .map(|vr| {
+                    let value = md::get_real(&self.inputs, &self.parameters, &zero_outputs, vr)
+                        .unwrap_or(0.0);
+                    let slope = if is_input(vr) {
+                        md::get_real(&self.input_slopes, &self.parameters, &zero_outputs, vr)
+                            .unwrap_or(0.0)
+                    } else {
+                        0.0
+                    };
+                    (vr, value, slope)
+                })
+                .collect(),
+            motion: self.integrator.as_ref().map(|i| *i.motion()),
+            lifted_pads_reported: self.lifted_pads_reported,
+        }
+    }
+
+    /// `fmi2SetFMUstate`: back to a snapshot of this model (checked when it was read).
+    pub fn restore(&mut self, snapshot: &Snapshot) -> Status {
+        let (mut inputs, mut slopes, mut parameters) =
+            (self.inputs, self.input_slopes, self.parameters);
+        for &(vr, value, slope) in &snapshot.reals {
+            let Some(slot) = md::real_slot(&mut inputs, &mut parameters, vr) else {
+                return self.refuse(
+                    "SetFMUstate",
+                    &format!("the state names unknown value reference {vr}"),
+                );
+            };
+            *slot = value;
+            if is_input(vr) {
+                let mut unused = parameters;
+                *md::real_slot(&mut slopes, &mut unused, vr).expect("input slot") = slope;
+            }
+        }
+        if snapshot.motion.is_some()
+            && let Err(e) = parameters.validate()
+        {
+            return self.refuse("SetFMUstate", &format!("the state's {e}"));
+        }
+        self.integrator = snapshot.motion.map(|motion| {
+            // Rebuild the dynamics only when the fixed parameters differ: caches stay warm for
+            // the usual save-and-retry of a master.
+            let mut integrator = match self.integrator.take() {
+                Some(i) if same_dynamics(i.parameters(), &parameters) => i,
+                _ => Integrator::at_equilibrium(&parameters, &loads(&inputs)),
+            };
+            integrator.set_friction(&parameters);
+            integrator.set_motion(motion);
+            integrator
+        });
+        self.inputs = inputs;
+        self.input_slopes = slopes;
+        self.parameters = parameters;
+        self.phase = snapshot.phase;
+        self.start_time = snapshot.start_time;
+        self.stop_time = snapshot.stop_time;
+        let (base, step, steps) = snapshot.clock;
+        self.clock = Clock { base, step, steps };
+        self.lifted_pads_reported = snapshot.lifted_pads_reported;
         self.outputs_stale = true;
         Status::Ok
     }
