@@ -384,6 +384,25 @@ pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
     unsafe { with_instance(c, Call::Reset, "Reset", |instance| instance.reset()) }
 }
 
+/// The getters' common part: checked arrays `vr[0..nvr]` and `value[0..nvr]`, then `get`.
+unsafe fn get_values<T>(
+    c: Fmi2Component,
+    call: Call,
+    name: &str,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *mut T,
+    get: impl FnOnce(&mut Instance, &[u32], &mut [T]) -> Status,
+) -> Fmi2Status {
+    unsafe {
+        with_instance(c, call, name, |instance| {
+            let vrs = try_status!(input_slice(instance, name, "vr[]", vr, nvr));
+            let values = try_status!(output_slice(instance, name, "value[]", value, nvr));
+            get(instance, vrs, values)
+        })
+    }
+}
+
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetReal(
     c: Fmi2Component,
@@ -391,13 +410,16 @@ pub unsafe extern "C" fn fmi2GetReal(
     nvr: usize,
     value: *mut f64,
 ) -> Fmi2Status {
-    const NAME: &str = "GetReal";
     unsafe {
-        with_instance(c, Call::GetReal, NAME, |instance| {
-            let vrs = try_status!(input_slice(instance, NAME, "vr[]", vr, nvr));
-            let values = try_status!(output_slice(instance, NAME, "value[]", value, nvr));
-            instance.get_real(vrs, values)
-        })
+        get_values(
+            c,
+            Call::GetReal,
+            "GetReal",
+            vr,
+            nvr,
+            value,
+            Instance::get_real,
+        )
     }
 }
 
@@ -408,13 +430,16 @@ pub unsafe extern "C" fn fmi2GetInteger(
     nvr: usize,
     value: *mut c_int,
 ) -> Fmi2Status {
-    const NAME: &str = "GetInteger";
     unsafe {
-        with_instance(c, Call::GetInteger, NAME, |instance| {
-            let vrs = try_status!(input_slice(instance, NAME, "vr[]", vr, nvr));
-            let values = try_status!(output_slice(instance, NAME, "value[]", value, nvr));
-            instance.get_integer(vrs, values)
-        })
+        get_values(
+            c,
+            Call::GetInteger,
+            "GetInteger",
+            vr,
+            nvr,
+            value,
+            Instance::get_integer,
+        )
     }
 }
 
@@ -425,21 +450,27 @@ pub unsafe extern "C" fn fmi2GetBoolean(
     nvr: usize,
     value: *mut Fmi2Boolean,
 ) -> Fmi2Status {
-    const NAME: &str = "GetBoolean";
     unsafe {
-        with_instance(c, Call::GetBoolean, NAME, |instance| {
-            let vrs = try_status!(input_slice(instance, NAME, "vr[]", vr, nvr));
-            let values = try_status!(output_slice(instance, NAME, "value[]", value, nvr));
-            for (vr, value) in vrs.iter().zip(values.iter_mut()) {
-                let mut b = [false];
-                let status = instance.get_boolean(std::slice::from_ref(vr), &mut b);
-                if status != Status::Ok {
-                    return status;
+        get_values(
+            c,
+            Call::GetBoolean,
+            "GetBoolean",
+            vr,
+            nvr,
+            value,
+            |instance, vrs, values| {
+                // fmi2Boolean is a C int: convert one value at a time, without allocating.
+                for (vr, value) in vrs.iter().zip(values.iter_mut()) {
+                    let mut b = [false];
+                    let status = instance.get_boolean(std::slice::from_ref(vr), &mut b);
+                    if status != Status::Ok {
+                        return status;
+                    }
+                    *value = if b[0] { FMI2_TRUE } else { FMI2_FALSE };
                 }
-                *value = if b[0] { FMI2_TRUE } else { FMI2_FALSE };
-            }
-            Status::Ok
-        })
+                Status::Ok
+            },
+        )
     }
 }
 
@@ -450,19 +481,22 @@ pub unsafe extern "C" fn fmi2GetString(
     nvr: usize,
     value: *mut Fmi2String,
 ) -> Fmi2Status {
-    const NAME: &str = "GetString";
     unsafe {
-        with_instance(c, Call::GetString, NAME, |instance| {
-            let vrs = try_status!(input_slice(instance, NAME, "vr[]", vr, nvr));
-            let _ = try_status!(output_slice(instance, NAME, "value[]", value, nvr));
-            match vrs.first() {
+        get_values(
+            c,
+            Call::GetString,
+            "GetString",
+            vr,
+            nvr,
+            value,
+            |instance, vrs, _| match vrs.first() {
                 None => Status::Ok,
                 Some(vr) => instance.refuse(
-                    NAME,
+                    "GetString",
                     &format!("no String variable has value reference {vr}"),
                 ),
-            }
-        })
+            },
+        )
     }
 }
 

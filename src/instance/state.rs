@@ -37,14 +37,7 @@ const ALIVE: u16 = mask(&[
     Terminated,
     Error,
 ]);
-const READABLE: u16 = mask(&[
-    InitializationMode,
-    StepComplete,
-    StepFailed,
-    StepCanceled,
-    Terminated,
-    Error,
-]);
+const READABLE: u16 = ALIVE & !(Instantiated as u16);
 const SETTABLE: u16 = mask(&[Instantiated, InitializationMode, StepComplete]);
 const STEPPING: u16 = mask(&[StepComplete, StepInProgress, StepFailed, Terminated]);
 
