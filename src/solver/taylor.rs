@@ -5,6 +5,7 @@
 //! converges to machine precision in about twenty terms, so the trajectory and any event function
 //! become polynomials: cheap to evaluate, differentiate and solve exactly.
 
+use super::mat_vec;
 use crate::physics::LinearSystem;
 use nalgebra::SVector;
 
@@ -34,10 +35,10 @@ impl<const N: usize> Taylor<N> {
         let mut power = 1.0;
         while len < MAX_TERMS {
             let j = len;
-            let mut next = system.a * terms[j - 1];
+            let mut next = mat_vec(&system.a, &terms[j - 1]);
             match j {
-                1 => next += system.g * v0,
-                2 => next += system.g * v1,
+                1 => next += mat_vec(&system.g, v0),
+                2 => next += mat_vec(&system.g, v1),
                 _ => {}
             }
             next /= j as f64;
@@ -104,6 +105,19 @@ impl Polynomial {
             .fold(0.0, |acc, &c| acc * s + c)
     }
 
+    /// [`Polynomial::eval`] at `M` points at once, each rounded exactly as `eval` rounds it:
+    /// the points' Horner chains are independent, so they overlap instead of waiting on one
+    /// another (and vectorize).
+    pub fn eval_many<const M: usize>(&self, s: &[f64; M]) -> [f64; M] {
+        let mut acc = [0.0; M];
+        for &c in self.coefficients[..self.len].iter().rev() {
+            for (a, &x) in acc.iter_mut().zip(s) {
+                *a = *a * x + c;
+            }
+        }
+        acc
+    }
+
     pub fn derivative(&self) -> Polynomial {
         let mut coefficients = [0.0; MAX_TERMS];
         for j in 1..self.len {
@@ -125,17 +139,21 @@ const SAMPLES: usize = 16;
 /// A piece that starts at or above zero and rising crosses at 0.
 pub fn first_crossing(p: &Polynomial, length: f64) -> Option<f64> {
     let dp = p.derivative();
-    let (mut a, mut pa, mut da) = (0.0, p.eval(0.0), dp.eval(0.0));
+    // The start and the samples, all evaluated up front (a scan that stops early would read
+    // only some of them; the values are the same).
+    let points: [f64; SAMPLES + 1] = std::array::from_fn(|i| match i {
+        0 => 0.0,
+        SAMPLES => length,
+        _ => length * i as f64 / SAMPLES as f64,
+    });
+    let values = p.eval_many(&points);
+    let slopes = dp.eval_many(&points);
+    let (mut a, mut pa, mut da) = (0.0, values[0], slopes[0]);
     if pa > 0.0 || (pa == 0.0 && da > 0.0) {
         return Some(0.0);
     }
     for i in 1..=SAMPLES {
-        let b = if i == SAMPLES {
-            length
-        } else {
-            length * i as f64 / SAMPLES as f64
-        };
-        let (pb, db) = (p.eval(b), dp.eval(b));
+        let (b, pb, db) = (points[i], values[i], slopes[i]);
         if pb >= 0.0 {
             // Where p starts at zero (just switched) and dips first, search from its minimum.
             let low = if pa < 0.0 { a } else { bisect(&dp, a, b) };
@@ -158,22 +176,55 @@ pub fn first_crossing(p: &Polynomial, length: f64) -> Option<f64> {
     None
 }
 
+/// Bisection rounds [`bisect`] evaluates ahead at once: the midpoints of the next `LOOKAHEAD`
+/// rounds, whichever way each goes (`2^LOOKAHEAD - 1` points).
+const LOOKAHEAD: usize = 3;
+const TREE: usize = (1 << LOOKAHEAD) - 1;
+
 /// Bisection for the crossing of `f` from below (`f(low) < 0 <= f(high)`, or the reverse sign
 /// pattern for a derivative's root): returns the upper end once the bracket is one ulp wide.
+///
+/// Plain bisection, one midpoint per round (at most ~64 rounds of a cheap polynomial, exact to
+/// the last bit), but each polynomial evaluation waits on the last; so the midpoints of the
+/// next [`LOOKAHEAD`] rounds down every branch are evaluated together, and the rounds then
+/// replayed from them: the same midpoints, the same values and the same path as one round at a
+/// time.
 fn bisect(f: &Polynomial, mut low: f64, mut high: f64) -> f64 {
-    let rising = f.eval(low) <= f.eval(high);
-    // Illinois-safeguarded bisection would be faster; plain bisection takes at most ~64 rounds
-    // of a cheap polynomial and is exact to the last bit.
-    for _ in 0..200 {
-        let mid = 0.5 * (low + high);
-        if mid <= low || mid >= high {
-            break;
+    let [f_low, f_high] = f.eval_many(&[low, high]);
+    let rising = f_low <= f_high;
+    let mut rounds = 0;
+    while rounds < 200 {
+        // The bisection tree below (low, high) in heap order: node k's interval splits at its
+        // midpoint into nodes 2k + 1 (lower half) and 2k + 2 (upper half).
+        let mut bounds = [(low, high); TREE];
+        let mut points = [0.0; TREE];
+        for k in 0..TREE {
+            let (lo, hi) = bounds[k];
+            let mid = 0.5 * (lo + hi);
+            points[k] = mid;
+            if 2 * k + 2 < TREE {
+                bounds[2 * k + 1] = (lo, mid);
+                bounds[2 * k + 2] = (mid, hi);
+            }
         }
-        let value = f.eval(mid);
-        if (value >= 0.0) == rising {
-            high = mid;
-        } else {
-            low = mid;
+        let values = f.eval_many(&points);
+        let mut k = 0;
+        for _ in 0..LOOKAHEAD {
+            let mid = points[k];
+            if mid <= low || mid >= high {
+                return high;
+            }
+            let in_lower_half = (values[k] >= 0.0) == rising;
+            if in_lower_half {
+                high = mid;
+            } else {
+                low = mid;
+            }
+            rounds += 1;
+            if rounds == 200 {
+                return high;
+            }
+            k = 2 * k + if in_lower_half { 1 } else { 2 };
         }
     }
     high
@@ -216,6 +267,65 @@ mod tests {
         // p(s) = -s + 2 s^2: starts at zero, dips, comes back at 0.5.
         let s = first_crossing(&poly(&[0.0, -1.0, 2.0]), 1.0).unwrap();
         assert!((s - 0.5).abs() < 1e-15, "{s}");
+    }
+
+    /// The solver's fast products must round exactly as nalgebra's (the results are kept bit
+    /// for bit): random values of mixed signs and magnitudes, every shape the solver uses.
+    #[test]
+    fn exact_products_round_like_nalgebra() {
+        use super::super::{dot, mat_vec};
+        use nalgebra::SMatrix;
+        let mut seed = 0x2545_f491_4f6c_dd1d_u64;
+        let mut next = || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            let unit = (seed >> 11) as f64 / (1u64 << 53) as f64 - 0.5;
+            unit * 10f64.powi((seed % 13) as i32 - 6)
+        };
+        fn same<const N: usize>(a: &SVector<f64, N>, b: &SVector<f64, N>) -> bool {
+            a.iter()
+                .zip(b.iter())
+                .all(|(p, q)| p.to_bits() == q.to_bits())
+        }
+        for _ in 0..500 {
+            let m88 = SMatrix::<f64, 8, 8>::from_fn(|_, _| next());
+            let m83 = SMatrix::<f64, 8, 3>::from_fn(|_, _| next());
+            let m66 = SMatrix::<f64, 6, 6>::from_fn(|_, _| next());
+            let m64 = SMatrix::<f64, 6, 4>::from_fn(|_, _| next());
+            let x8 = SVector::<f64, 8>::from_fn(|_, _| next());
+            let x6 = SVector::<f64, 6>::from_fn(|_, _| next());
+            let v3 = SVector::<f64, 3>::from_fn(|_, _| next());
+            let v4 = SVector::<f64, 4>::from_fn(|_, _| next());
+            assert!(same(&mat_vec(&m88, &x8), &(m88 * x8)));
+            assert!(same(&mat_vec(&m83, &v3), &(m83 * v3)));
+            assert!(same(&mat_vec(&m66, &x6), &(m66 * x6)));
+            assert!(same(&mat_vec(&m64, &v4), &(m64 * v4)));
+            let y8 = SVector::<f64, 8>::from_fn(|_, _| next());
+            let y6 = SVector::<f64, 6>::from_fn(|_, _| next());
+            let w3 = SVector::<f64, 3>::from_fn(|_, _| next());
+            let w4 = SVector::<f64, 4>::from_fn(|_, _| next());
+            let x16 = SVector::<f64, 16>::from_fn(|_, _| next());
+            let y16 = SVector::<f64, 16>::from_fn(|_, _| next());
+            let x2 = SVector::<f64, 2>::from_fn(|_, _| next());
+            let y2 = SVector::<f64, 2>::from_fn(|_, _| next());
+            assert_eq!(dot(&x8, &y8).to_bits(), x8.dot(&y8).to_bits());
+            assert_eq!(dot(&x6, &y6).to_bits(), x6.dot(&y6).to_bits());
+            assert_eq!(dot(&v3, &w3).to_bits(), v3.dot(&w3).to_bits());
+            assert_eq!(dot(&v4, &w4).to_bits(), v4.dot(&w4).to_bits());
+            assert_eq!(dot(&x16, &y16).to_bits(), x16.dot(&y16).to_bits());
+            assert_eq!(dot(&x2, &y2).to_bits(), x2.dot(&y2).to_bits());
+        }
+    }
+
+    /// Batched evaluation gives each point's `eval` to the bit.
+    #[test]
+    fn batched_evaluation_is_eval() {
+        let p = poly(&[0.3, -1.7, 2.9, -0.4, 1e-3, 7.0, -2.5]);
+        let points = [0.0, 1e-9, 0.1, 0.37, 0.5, 0.99, 1.0, -0.3];
+        for (value, &s) in p.eval_many(&points).iter().zip(&points) {
+            assert_eq!(value.to_bits(), p.eval(s).to_bits());
+        }
     }
 
     #[test]

@@ -180,7 +180,7 @@ fn paper_run(h: f64, sample: f64, end: f64) -> Vec<(State, Contact, u64)> {
             .step(&LoadRamp::constant(loads), h, &mut |_| {})
             .unwrap();
         k += 1;
-        if k % per_sample == 0 {
+        if k.is_multiple_of(per_sample) {
             let m = integrator.motion();
             samples.push((m.state, m.contact, m.transitions));
         }

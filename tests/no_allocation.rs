@@ -1,0 +1,145 @@
+//! No heap allocation per `fmi2DoStep` in steady state, counted by a global allocator: the AT
+//! paper scenario runs through the instance (as the C ABI drives it) once to warm up (the
+//! propagators of both contact states are built at their first use), then keeps stepping with
+//! switches every few milliseconds, setting the input before and reading every output after each
+//! step, while the allocations of this thread are counted. Also prints the in-memory sizes of an
+//! instance and its integrator.
+
+use brakegroan::instance::{Instance, Silent, Status};
+use brakegroan::physics::{self, Parameters};
+use brakegroan::solver::Integrator;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+
+/// The system allocator, counting the allocations of threads that asked to be counted.
+struct Counting;
+
+thread_local! {
+    static COUNTING: Cell<bool> = const { Cell::new(false) };
+    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
+}
+
+fn note() {
+    // try_with: the thread-locals may be gone while a thread shuts down.
+    let _ = COUNTING.try_with(|counting| {
+        if counting.get() {
+            let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
+        }
+    });
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        note();
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        note();
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        note();
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Allocations made by this thread while `f` runs.
+fn allocations_in(f: impl FnOnce()) -> usize {
+    ALLOCATIONS.with(|n| n.set(0));
+    COUNTING.with(|c| c.set(true));
+    f();
+    COUNTING.with(|c| c.set(false));
+    ALLOCATIONS.with(|n| n.get())
+}
+
+const FORCE: u32 = 1;
+const DRIVE_TORQUE: u32 = 2;
+const SLOPE_TORQUE: u32 = 3;
+/// The Real outputs (slipVelocity ... brakeTorque) and the Integer switch count.
+const REAL_OUTPUTS: [u32; 14] = [
+    100, 101, 102, 103, 104, 105, 106, 107, 108, 109, 110, 111, 112, 113,
+];
+const TRANSITIONS: u32 = 115;
+
+fn paper_force(t: f64) -> f64 {
+    let slip_line = physics::slip_line(&Parameters::AUTOMATIC, 76.8, 0.0);
+    slip_line + 15.0 - 30.0 * (t.min(2.0) / 0.4).tanh()
+}
+
+fn transitions(instance: &mut Instance) -> i32 {
+    let mut n = [0];
+    assert_eq!(instance.get_integer(&[TRANSITIONS], &mut n), Status::Ok);
+    n[0]
+}
+
+#[test]
+fn steady_state_steps_do_not_allocate() {
+    let h = 1e-4;
+    let mut instance = Instance::new("fmi2", Box::new(Silent), false);
+    assert_eq!(instance.setup_experiment(0.0, Some(10.0)), Status::Ok);
+    assert_eq!(instance.enter_initialization(), Status::Ok);
+    assert_eq!(
+        instance.set_real(
+            &[FORCE, DRIVE_TORQUE, SLOPE_TORQUE],
+            &[paper_force(0.0), 76.8, 0.0]
+        ),
+        Status::Ok
+    );
+    assert_eq!(instance.exit_initialization(), Status::Ok);
+    let mut outputs = [0.0; REAL_OUTPUTS.len()];
+    let mut k = 0u64;
+    let mut step = |instance: &mut Instance, outputs: &mut [f64; 14]| {
+        let t = k as f64 * h;
+        assert_eq!(instance.set_real(&[FORCE], &[paper_force(t)]), Status::Ok);
+        assert_eq!(instance.do_step(t, h), Status::Ok);
+        assert_eq!(instance.get_real(&REAL_OUTPUTS, outputs), Status::Ok);
+        k += 1;
+    };
+    // Warm-up: the 2 s scenario, through its first slip (the slipping propagator is built then).
+    for _ in 0..20_000 {
+        step(&mut instance, &mut outputs);
+    }
+    let before = transitions(&mut instance);
+    assert!(before > 100, "the groan developed: {before} switches");
+    // Steady state: 2 s more of the stick-slip limit cycle under the settled force.
+    let allocations = allocations_in(|| {
+        for _ in 0..20_000 {
+            step(&mut instance, &mut outputs);
+        }
+    });
+    let switches = transitions(&mut instance) - before;
+    assert!(switches > 100, "the steady state switches: {switches}");
+    assert!(outputs.iter().all(|v| v.is_finite()));
+    assert_eq!(
+        allocations, 0,
+        "{allocations} heap allocations in 20000 steps with {switches} switches"
+    );
+}
+
+#[test]
+fn the_counter_sees_allocations() {
+    let n = allocations_in(|| {
+        std::hint::black_box(vec![1u8; 100]);
+    });
+    assert_eq!(n, 1);
+}
+
+#[test]
+fn instance_and_integrator_sizes() {
+    let instance = std::mem::size_of::<Instance>();
+    let integrator = std::mem::size_of::<Integrator>();
+    // Printed for BENCHMARKS.md (`cargo test --test no_allocation -- --nocapture`).
+    println!(
+        "size_of::<Instance>() = {instance} bytes, size_of::<Integrator>() = {integrator} bytes"
+    );
+    // An instance holds its integrator (both contact states' systems and cached propagators)
+    // inline: a few kilobytes, no more.
+    assert!(integrator <= instance, "{integrator} > {instance}");
+    assert!(instance < 16 * 1024, "{instance} bytes");
+}
