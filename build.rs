@@ -325,6 +325,15 @@ fn generate(d: &Description) -> String {
         .unwrap();
     }
     writeln!(w, "];").unwrap();
+    writeln!(
+        w,
+        "/// Index into [`VARIABLES`] of the variable with value reference `vr`.\npub fn variable_index(vr: u32) -> Option<usize> {{\n    match vr {{"
+    )
+    .unwrap();
+    for (i, v) in d.variables.iter().enumerate() {
+        writeln!(w, "        {} => Some({i}),", v.value_reference).unwrap();
+    }
+    writeln!(w, "        _ => None,\n    }}\n}}").unwrap();
 
     let by = |causality: &'static str| d.variables.iter().filter(move |v| v.causality == causality);
 

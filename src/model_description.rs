@@ -42,7 +42,7 @@ pub struct VariableInfo {
 
 /// The variable with value reference `vr`.
 pub fn variable(vr: u32) -> Option<&'static VariableInfo> {
-    VARIABLES.iter().find(|v| v.value_reference == vr)
+    variable_index(vr).map(|i| &VARIABLES[i])
 }
 
 include!(concat!(env!("OUT_DIR"), "/model_description.rs"));

@@ -73,6 +73,7 @@ impl Logger for CallbackLogger {
 
 /// What an `fmi2Component` points to. The magic number catches a freed or foreign pointer
 /// in the common cases before it is used.
+#[repr(C)] // magic first, where a foreign pointer's check reads the fewest bytes
 struct Component {
     magic: u64,
     instance: Instance,
@@ -692,6 +693,7 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
 }
 
 /// What an `fmi2FMUstate` points to.
+#[repr(C)] // magic first, as for Component
 struct FmuState {
     magic: u64,
     snapshot: Snapshot,
