@@ -72,11 +72,14 @@ impl Logger for CallbackLogger {
 }
 
 /// What an `fmi2Component` points to. The magic number catches a freed or foreign pointer
-/// in the common cases before it is used.
+/// in the common cases before it is used. The instance owns the FMU states it handed out, so
+/// fmi2FreeInstance frees those the importer left, and a state pointer is recognised by
+/// identity, never by reading through it.
 #[repr(C)] // magic first, where a foreign pointer's check reads the fewest bytes
 struct Component {
     magic: u64,
     instance: Instance,
+    states: Vec<Box<Snapshot>>,
 }
 
 const MAGIC: u64 = 0x4252_414b_4547_524e;
@@ -103,14 +106,26 @@ unsafe fn with_instance(
     name: &str,
     body: impl FnOnce(&mut Instance) -> Status,
 ) -> Fmi2Status {
+    unsafe { with_states(c, call, name, |instance, _| body(instance)) }
+}
+
+/// [`with_instance`], with the instance's FMU states.
+unsafe fn with_states(
+    c: Fmi2Component,
+    call: Call,
+    name: &str,
+    body: impl FnOnce(&mut Instance, &mut Vec<Box<Snapshot>>) -> Status,
+) -> Fmi2Status {
     let Some(component) = (unsafe { component(c) }) else {
         return FMI2_ERROR;
     };
-    let instance = &mut component.instance;
+    let Component {
+        instance, states, ..
+    } = component;
     if let Err(status) = instance.check(call, name) {
         return status_code(status);
     }
-    match catch_unwind(AssertUnwindSafe(|| body(instance))) {
+    match catch_unwind(AssertUnwindSafe(|| body(instance, states))) {
         Ok(status) => status_code(status),
         Err(payload) => status_code(instance.fail(
             name,
@@ -282,6 +297,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
         let component = Box::new(Component {
             magic: MAGIC,
             instance,
+            states: Vec::new(),
         });
         Some(Box::into_raw(component) as Fmi2Component)
     });
@@ -692,25 +708,18 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
     unsafe { status_query(c, "GetStringStatus", value, |_| None, SYNCHRONOUS) }
 }
 
-/// What an `fmi2FMUstate` points to.
-#[repr(C)] // magic first, as for Component
-struct FmuState {
-    magic: u64,
-    snapshot: Snapshot,
-}
-
-const STATE_MAGIC: u64 = 0x4247_5354_4154_4531;
-
-/// The FMU state behind `state`, if it looks like one of ours.
-unsafe fn fmu_state<'a>(state: *mut c_void) -> Option<&'a mut FmuState> {
-    let s = unsafe { (state as *mut FmuState).as_mut()? };
-    (s.magic == STATE_MAGIC).then_some(s)
+/// The index in `states` of the FMU state `handle`, compared by address only.
+fn state_index(states: &[Box<Snapshot>], handle: *mut c_void) -> Option<usize> {
+    states
+        .iter()
+        .position(|s| std::ptr::eq(&**s, handle as *const Snapshot))
 }
 
 /// Stores `snapshot` in `*slot`: reuses the FMU state already there, as the standard asks,
-/// or allocates one.
+/// or allocates one that the instance owns.
 unsafe fn store_state(
     instance: &Instance,
+    states: &mut Vec<Box<Snapshot>>,
     name: &str,
     slot: *mut *mut c_void,
     snapshot: Snapshot,
@@ -719,31 +728,32 @@ unsafe fn store_state(
         return instance.refuse(name, "FMUstate is NULL");
     };
     if slot.is_null() {
-        *slot = Box::into_raw(Box::new(FmuState {
-            magic: STATE_MAGIC,
-            snapshot,
-        })) as *mut c_void;
+        let boxed = Box::new(snapshot);
+        *slot = &*boxed as *const Snapshot as *mut c_void;
+        states.push(boxed);
         return Status::Ok;
     }
-    match unsafe { fmu_state(*slot) } {
-        Some(existing) => {
-            existing.snapshot = snapshot;
+    match state_index(states, *slot) {
+        Some(i) => {
+            *states[i] = snapshot;
             Status::Ok
         }
         None => instance.refuse(
             name,
-            "*FMUstate is neither NULL nor an FMU state of this FMU",
+            "*FMUstate is neither NULL nor an FMU state of this instance",
         ),
     }
 }
+
+const NOT_OURS: &str = "FMUstate is NULL or not an FMU state of this instance";
 
 #[unsafe(no_mangle)]
 pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut *mut c_void) -> Fmi2Status {
     const NAME: &str = "GetFMUstate";
     unsafe {
-        with_instance(c, Call::GetFmuState, NAME, |instance| {
+        with_states(c, Call::GetFmuState, NAME, |instance, states| {
             let snapshot = instance.snapshot();
-            store_state(instance, NAME, state, snapshot)
+            store_state(instance, states, NAME, state, snapshot)
         })
     }
 }
@@ -752,15 +762,15 @@ pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut *mut c_vo
 pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: *mut c_void) -> Fmi2Status {
     const NAME: &str = "SetFMUstate";
     unsafe {
-        with_instance(c, Call::SetFmuState, NAME, |instance| {
-            match fmu_state(state) {
-                Some(s) => {
-                    let snapshot = s.snapshot.clone();
-                    instance.restore(&snapshot)
-                }
-                None => instance.refuse(NAME, "FMUstate is NULL or not an FMU state of this FMU"),
-            }
-        })
+        with_states(
+            c,
+            Call::SetFmuState,
+            NAME,
+            |instance, states| match state_index(states, state) {
+                Some(i) => instance.restore(&states[i]),
+                None => instance.refuse(NAME, NOT_OURS),
+            },
+        )
     }
 }
 
@@ -768,7 +778,7 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: *mut c_void) -
 pub unsafe extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, state: *mut *mut c_void) -> Fmi2Status {
     const NAME: &str = "FreeFMUstate";
     unsafe {
-        with_instance(c, Call::FreeFmuState, NAME, |instance| {
+        with_states(c, Call::FreeFmuState, NAME, |instance, states| {
             // NULL, or a pointer to NULL: nothing to free.
             let Some(slot) = state.as_mut() else {
                 return Status::Ok;
@@ -776,14 +786,13 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, state: *mut *mut c_v
             if slot.is_null() {
                 return Status::Ok;
             }
-            match fmu_state(*slot) {
-                Some(s) => {
-                    s.magic = 0;
-                    drop(Box::from_raw(s as *mut FmuState));
+            match state_index(states, *slot) {
+                Some(i) => {
+                    states.swap_remove(i);
                     *slot = std::ptr::null_mut();
                     Status::Ok
                 }
-                None => instance.refuse(NAME, "*FMUstate is not an FMU state of this FMU"),
+                None => instance.refuse(NAME, "*FMUstate is not an FMU state of this instance"),
             }
         })
     }
@@ -797,14 +806,14 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
 ) -> Fmi2Status {
     const NAME: &str = "SerializedFMUstateSize";
     unsafe {
-        with_instance(c, Call::SerializedFmuStateSize, NAME, |instance| {
-            let (Some(s), Some(size)) = (fmu_state(state), size.as_mut()) else {
+        with_states(c, Call::SerializedFmuStateSize, NAME, |instance, states| {
+            let (Some(i), Some(size)) = (state_index(states, state), size.as_mut()) else {
                 return instance.refuse(
                     NAME,
-                    "FMUstate or size is NULL, or FMUstate is not of this FMU",
+                    "size is NULL, or FMUstate is not an FMU state of this instance",
                 );
             };
-            *size = s.snapshot.to_bytes().len();
+            *size = states[i].to_bytes().len();
             Status::Ok
         })
     }
@@ -819,11 +828,11 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
 ) -> Fmi2Status {
     const NAME: &str = "SerializeFMUstate";
     unsafe {
-        with_instance(c, Call::SerializeFmuState, NAME, |instance| {
-            let Some(s) = fmu_state(state) else {
-                return instance.refuse(NAME, "FMUstate is NULL or not an FMU state of this FMU");
+        with_states(c, Call::SerializeFmuState, NAME, |instance, states| {
+            let Some(i) = state_index(states, state) else {
+                return instance.refuse(NAME, NOT_OURS);
             };
-            let serialized = s.snapshot.to_bytes();
+            let serialized = states[i].to_bytes();
             if size < serialized.len() {
                 return instance.refuse(
                     NAME,
@@ -855,7 +864,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
 ) -> Fmi2Status {
     const NAME: &str = "DeSerializeFMUstate";
     unsafe {
-        with_instance(c, Call::DeserializeFmuState, NAME, |instance| {
+        with_states(c, Call::DeserializeFmuState, NAME, |instance, states| {
             let bytes = try_status!(input_slice(
                 instance,
                 NAME,
@@ -864,7 +873,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
                 size
             ));
             match Snapshot::from_bytes(bytes) {
-                Ok(snapshot) => store_state(instance, NAME, state, snapshot),
+                Ok(snapshot) => store_state(instance, states, NAME, state, snapshot),
                 Err(e) => instance.refuse(NAME, &e.to_string()),
             }
         })

@@ -57,6 +57,18 @@ impl Clock {
     }
 }
 
+/// The first Real output that is not finite, by name.
+fn non_finite_output(o: &Outputs) -> Option<&'static str> {
+    let (inputs, parameters) = (Inputs::ZERO, md::start_parameters());
+    md::VARIABLES
+        .iter()
+        .filter(|v| v.causality == Causality::Output && v.kind == VariableKind::Real)
+        .find(|v| {
+            !md::get_real(&inputs, &parameters, o, v.value_reference).is_some_and(f64::is_finite)
+        })
+        .map(|v| v.name)
+}
+
 /// Whether `vr` is a Real input.
 fn is_input(vr: u32) -> bool {
     md::variable(vr)
@@ -503,20 +515,35 @@ impl Instance {
                 );
             }
         });
-        if let Err(e) = result {
-            integrator.set_motion(before);
-            self.phase = Phase::Error;
-            return self.refuse(
-                CALL,
-                &format!("step from t = {now} by {h} s failed: {e}; state kept at t = {now}"),
-            );
-        }
-        self.clock.advance(h);
         // Inputs move along their derivatives: the end of this step is where the next begins,
         // unless the master sets new values.
-        self.inputs = self.inputs.advanced(&self.input_slopes, h);
-        self.outputs_stale = true;
-        Status::Ok
+        let inputs = self.inputs.advanced(&self.input_slopes, h);
+        let result = result.map_err(|e| e.to_string()).and_then(|()| {
+            // A finite state can still give overflowing accelerations (loads near f64::MAX):
+            // such a step is refused, not reported as fine.
+            let end = outputs(integrator, &loads(&inputs));
+            match non_finite_output(&end) {
+                Some(name) => Err(format!("{name} is not finite at the step's end")),
+                None => Ok(end),
+            }
+        });
+        match result {
+            Ok(end) => {
+                self.clock.advance(h);
+                self.inputs = inputs;
+                self.outputs = end;
+                self.outputs_stale = false;
+                Status::Ok
+            }
+            Err(e) => {
+                integrator.set_motion(before);
+                self.phase = Phase::Error;
+                self.refuse(
+                    CALL,
+                    &format!("step from t = {now} by {h} s failed: {e}; state kept at t = {now}"),
+                )
+            }
+        }
     }
 
     /// The loads over the next step: the inputs and their derivatives.

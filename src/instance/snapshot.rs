@@ -227,6 +227,20 @@ impl Snapshot {
         if !r.0.is_empty() {
             return Err(SnapshotError::Malformed("trailing bytes"));
         }
+        // Only combinations fmi2GetFMUstate produces: no state is saved mid-step or after a
+        // fatal failure, and a motion exists exactly once initialization is over.
+        let started = match phase {
+            Phase::Instantiated | Phase::InitializationMode => false,
+            Phase::StepInProgress | Phase::Fatal => {
+                return Err(SnapshotError::Malformed("a phase no FMU state is saved in"));
+            }
+            _ => true,
+        };
+        if started != has_motion {
+            return Err(SnapshotError::Malformed(
+                "phase and motion do not fit together",
+            ));
+        }
         let finite = [start_time, stop, clock.0, clock.1]
             .into_iter()
             .chain(reals.iter().flat_map(|r| [r.1, r.2]))
@@ -321,6 +335,19 @@ mod tests {
     fn crc32_matches_the_ieee_check_value() {
         // The standard check value of CRC-32/IEEE for "123456789".
         assert_eq!(crc32(b"123456789"), 0xCBF4_3926);
+    }
+
+    #[test]
+    fn states_the_fmu_never_saves_are_refused() {
+        let mut mid_step = sample();
+        mid_step.phase = Phase::StepInProgress;
+        let mut no_motion = sample();
+        no_motion.motion = None;
+        let mut early_motion = sample();
+        early_motion.phase = Phase::Instantiated;
+        for s in [mid_step, no_motion, early_motion] {
+            assert!(Snapshot::from_bytes(&s.to_bytes()).is_err(), "{s:?}");
+        }
     }
 
     #[test]

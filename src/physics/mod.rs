@@ -131,6 +131,34 @@ impl Parameters {
                 return Err(ParameterError { name, value, rule });
             }
         }
+        // Finite parameters can still overflow the equations (an inertia of 1e-310 makes k / J
+        // infinite), and the eigen-decomposition and propagation need every coefficient well
+        // inside the floating-point range: check each inertia's row of the slipping system.
+        let slipping = slipping_system(self);
+        let sticking = sticking_system(self);
+        let sane = |v: &f64| v.abs() < MAX_COEFFICIENT;
+        for (name, value, row) in [
+            ("Jd", self.jd, 4),
+            ("Jr", self.jr, 5),
+            ("Jb", self.jb, 6),
+            ("Jt", self.jt, 7),
+        ] {
+            let fine = slipping.a.row(row).iter().all(sane) && slipping.g.row(row).iter().all(sane);
+            if !fine {
+                return Err(ParameterError {
+                    name,
+                    value,
+                    rule: "with the stiffnesses and dampings acting on it makes the equations overflow",
+                });
+            }
+        }
+        if !(sticking.a.iter().all(sane) && sticking.g.iter().all(sane)) {
+            return Err(ParameterError {
+                name: "Jr",
+                value: self.jr,
+                rule: "with Jb makes the sticking equations overflow",
+            });
+        }
         Ok(())
     }
 
@@ -139,6 +167,10 @@ impl Parameters {
         self.jr / (self.jr + self.jb)
     }
 }
+
+/// The largest magnitude a coefficient of the equations may have (1/s^2, 1/s, 1/(kg.m2)):
+/// far beyond any vehicle, far enough below overflow that products of two stay finite.
+pub const MAX_COEFFICIENT: f64 = 1e100;
 
 /// A parameter outside physics.
 #[derive(Clone, Copy, Debug, PartialEq)]

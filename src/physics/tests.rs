@@ -156,4 +156,15 @@ fn parameters_outside_physics_are_named() {
     };
     assert_eq!(bad.validate().unwrap_err().rule, "must be finite");
     assert!(Parameters::MANUAL.validate().is_ok());
+    // Finite and positive, but the equations overflow: named by the inertia concerned.
+    let tiny = Parameters {
+        jt: 1e-310,
+        ..Parameters::AUTOMATIC
+    };
+    assert_eq!(tiny.validate().unwrap_err().name, "Jt");
+    let huge = Parameters {
+        kb: 1e300,
+        ..Parameters::AUTOMATIC
+    };
+    assert_eq!(huge.validate().unwrap_err().name, "Jb");
 }
