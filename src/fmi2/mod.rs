@@ -75,11 +75,16 @@ impl Logger for CallbackLogger {
 /// in the common cases before it is used. The instance owns the FMU states it handed out, so
 /// fmi2FreeInstance frees those the importer left, and a state pointer is recognised by
 /// identity, never by reading through it.
+/// The FMU states an instance handed out. Boxed so that each keeps its address (the handle
+/// the importer holds) when the vector grows.
+#[allow(clippy::vec_box)]
+type States = Vec<Box<Snapshot>>;
+
 #[repr(C)] // magic first, where a foreign pointer's check reads the fewest bytes
 struct Component {
     magic: u64,
     instance: Instance,
-    states: Vec<Box<Snapshot>>,
+    states: States,
 }
 
 const MAGIC: u64 = 0x4252_414b_4547_524e;
@@ -114,7 +119,7 @@ unsafe fn with_states(
     c: Fmi2Component,
     call: Call,
     name: &str,
-    body: impl FnOnce(&mut Instance, &mut Vec<Box<Snapshot>>) -> Status,
+    body: impl FnOnce(&mut Instance, &mut States) -> Status,
 ) -> Fmi2Status {
     let Some(component) = (unsafe { component(c) }) else {
         return FMI2_ERROR;
@@ -709,7 +714,7 @@ pub unsafe extern "C" fn fmi2GetStringStatus(
 }
 
 /// The index in `states` of the FMU state `handle`, compared by address only.
-fn state_index(states: &[Box<Snapshot>], handle: *mut c_void) -> Option<usize> {
+fn state_index(states: &States, handle: *mut c_void) -> Option<usize> {
     states
         .iter()
         .position(|s| std::ptr::eq(&**s, handle as *const Snapshot))
@@ -719,7 +724,7 @@ fn state_index(states: &[Box<Snapshot>], handle: *mut c_void) -> Option<usize> {
 /// or allocates one that the instance owns.
 unsafe fn store_state(
     instance: &Instance,
-    states: &mut Vec<Box<Snapshot>>,
+    states: &mut States,
     name: &str,
     slot: *mut *mut c_void,
     snapshot: Snapshot,
