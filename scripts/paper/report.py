@@ -223,8 +223,8 @@ def render(summaries: dict, mode_data: dict) -> str:
         f"2. **Brake release.** The paper names F_m, β, τ and the slip line F̂_n but not F_m's"
         f" value; F_m = F̂_n + β/2 is our reading (model notes), which puts the crossing of the"
         f" slip line at τ atanh(1/2) = {exact:.4f} s. The FMU gets the force as samples every"
-        f" {paper.H:g} s and holds each over its step (zero-order hold; the FMU cannot"
-        f" interpolate inputs), so the stick breaks at the first grid point after the crossing,"
+        f" {paper.H:g} s and holds each over its step (zero-order hold: fmpy's simulate_fmu sets"
+        f" no input derivatives by default), so the stick breaks at the first grid point after the crossing,"
         f" {at['first_slip']:.4f} s, for both vehicles. Everything after the first slip depends"
         " on this choice of F_m (the depth and rate of the release), so the transient and the"
         " vehicle travel can only be compared in kind.",
