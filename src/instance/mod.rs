@@ -57,18 +57,6 @@ impl Clock {
     }
 }
 
-/// The first Real output that is not finite, by name.
-fn non_finite_output(o: &Outputs) -> Option<&'static str> {
-    let (inputs, parameters) = (Inputs::ZERO, md::start_parameters());
-    md::VARIABLES
-        .iter()
-        .filter(|v| v.causality == Causality::Output && v.kind == VariableKind::Real)
-        .find(|v| {
-            !md::get_real(&inputs, &parameters, o, v.value_reference).is_some_and(f64::is_finite)
-        })
-        .map(|v| v.name)
-}
-
 /// Whether `vr` is a Real input.
 fn is_input(vr: u32) -> bool {
     md::variable(vr)
@@ -522,7 +510,7 @@ impl Instance {
             // A finite state can still give overflowing accelerations (loads near f64::MAX):
             // such a step is refused, not reported as fine.
             let end = outputs(integrator, &loads(&inputs));
-            match non_finite_output(&end) {
+            match end.first_non_finite() {
                 Some(name) => Err(format!("{name} is not finite at the step's end")),
                 None => Ok(end),
             }
