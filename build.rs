@@ -394,21 +394,23 @@ fn generate(d: &Description) -> String {
         writeln!(w, "    pub {}: {},", snake_case(&v.name), rust_type(v.kind)).unwrap();
     }
     writeln!(w, "}}").unwrap();
-    writeln!(
-        w,
-        "impl Outputs {{\n    /// The first Real output that is not finite, by name.\n    pub fn first_non_finite(&self) -> Option<&'static str> {{"
-    )
-    .unwrap();
-    for v in by("output").filter(|v| v.kind == Kind::Real) {
+    for (holder, causality) in [("Inputs", "input"), ("Outputs", "output")] {
         writeln!(
             w,
-            "        if !self.{}.is_finite() {{\n            return Some({:?});\n        }}",
-            snake_case(&v.name),
-            v.name
+            "impl {holder} {{\n    /// The first Real {causality} that is not finite, by name.\n    pub fn first_non_finite(&self) -> Option<&'static str> {{"
         )
         .unwrap();
+        for v in by(causality).filter(|v| v.kind == Kind::Real) {
+            writeln!(
+                w,
+                "        if !self.{}.is_finite() {{\n            return Some({:?});\n        }}",
+                snake_case(&v.name),
+                v.name
+            )
+            .unwrap();
+        }
+        writeln!(w, "        None\n    }}\n}}").unwrap();
     }
-    writeln!(w, "        None\n    }}\n}}").unwrap();
 
     // Accessors by value reference.
     let accessor = |w: &mut String, kind: Kind, fname: &str, ty: &str| {

@@ -285,6 +285,12 @@ impl Instance {
         }
         let loads = loads(&self.inputs);
         let mut integrator = Integrator::at_equilibrium(&self.parameters, &loads);
+        if !integrator.state().iter().all(|v| v.is_finite()) {
+            return self.refuse(
+                "ExitInitializationMode",
+                "the start loads give a non-finite static equilibrium (loads near the overflow limit)",
+            );
+        }
         let start = self.start_time;
         integrator.resolve_contact(&loads, &mut |s| {
             self.log(Status::Ok, Category::Events, &describe(start, &s))
@@ -367,7 +373,19 @@ impl Instance {
     }
 
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Status {
-        self.get("GetReal", "Real", vrs, values, md::get_real)
+        let status = self.get("GetReal", "Real", vrs, values, md::get_real);
+        // Loads near the overflow limit can make the start state or the outputs of the current
+        // inputs overflow: never hand out a non-finite number as fine.
+        if status == Status::Ok
+            && let Some((vr, _)) = vrs.iter().zip(values.iter()).find(|(_, v)| !v.is_finite())
+        {
+            let name = md::variable(*vr).map_or("?", |v| v.name);
+            return self.refuse(
+                "GetReal",
+                &format!("{name} is not finite for the current inputs and parameters (loads near the overflow limit)"),
+            );
+        }
+        status
     }
 
     pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Status {
@@ -507,6 +525,11 @@ impl Instance {
         // unless the master sets new values.
         let inputs = self.inputs.advanced(&self.input_slopes, h);
         let result = result.map_err(|e| e.to_string()).and_then(|()| {
+            if let Some(name) = inputs.first_non_finite() {
+                return Err(format!(
+                    "{name} would leave the finite numbers along its derivative"
+                ));
+            }
             // A finite state can still give overflowing accelerations (loads near f64::MAX):
             // such a step is refused, not reported as fine.
             let end = outputs(integrator, &loads(&inputs));

@@ -840,7 +840,7 @@ impl Integrator {
                 physics::zero_slip_contact(torque, breakaway_torque)
             {
                 self.motion.contact = Contact::Slipping(direction);
-                self.motion.transitions += 1;
+                self.motion.transitions = self.motion.transitions.saturating_add(1);
                 on_switch(Switch {
                     offset: 0.0,
                     kind: SwitchKind::Breakaway(direction),
@@ -971,7 +971,7 @@ impl Integrator {
                 let torque = physics::sticking_torque(&self.parameters, &self.motion.state);
                 let direction = Direction::of(torque);
                 self.motion.contact = Contact::Slipping(direction);
-                self.motion.transitions += 1;
+                self.motion.transitions = self.motion.transitions.saturating_add(1);
                 (SwitchKind::Breakaway(direction), torque)
             }
             Contact::Slipping(_) => {
@@ -987,7 +987,7 @@ impl Integrator {
                 match physics::zero_slip_contact(torque, breakaway_torque) {
                     Contact::Sticking => {
                         self.motion.contact = Contact::Sticking;
-                        self.motion.transitions += 1;
+                        self.motion.transitions = self.motion.transitions.saturating_add(1);
                         (SwitchKind::Stick, torque)
                     }
                     Contact::Slipping(direction) => {
