@@ -1,0 +1,1783 @@
+//! Robustness of the FMI 2.0 C ABI (issue 4), called as an importer would call the shared
+//! library, through `brakegroan::fmi2::*`: NULL and foreign pointers, NULL arrays, unknown and
+//! wrong-typed value references, non-finite and unphysical values, extreme but finite inputs,
+//! chattering, damaged FMU-state bytes, and what fmi2FreeInstance releases.
+//!
+//! The tests at the end (section "Findings") are the bugs these tests and the fuzzers found: each
+//! says what the FMU did. Those marked "Regression" pass since the fix named; those marked "BUG"
+//! fail until fixed (see also docs/robustness.md).
+//!
+//! Timings of the extreme-input cases are printed (`cargo test --test abi_robustness --
+//! --nocapture`), never asserted.
+
+#![allow(clippy::missing_safety_doc)]
+
+use brakegroan::fmi2::{self as fmi, CallbackFunctions, Fmi2Component};
+use brakegroan::model_description::{self as md, vr};
+use brakegroan::physics::{self, Parameters};
+use brakegroan::solver::MAX_SWITCHES_PER_PIECE;
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::cell::Cell;
+use std::ffi::{CStr, CString, c_char, c_int, c_void};
+use std::ptr::{null, null_mut};
+use std::sync::Mutex;
+use std::time::{Duration, Instant};
+
+const OK: c_int = 0;
+const WARNING: c_int = 1;
+const DISCARD: c_int = 2;
+const ERROR: c_int = 3;
+const FATAL: c_int = 4;
+
+const INPUTS: [u32; 3] = [vr::BRAKE_NORMAL_FORCE, vr::DRIVE_TORQUE, vr::SLOPE_TORQUE];
+const OUTPUTS: [u32; 14] = [
+    vr::SLIP_VELOCITY,
+    vr::DRIVE_ANGLE,
+    vr::ROTOR_ANGLE,
+    vr::BRAKE_ANGLE,
+    vr::TIRE_ANGLE,
+    vr::DRIVE_SPEED,
+    vr::ROTOR_SPEED,
+    vr::BRAKE_SPEED,
+    vr::TIRE_SPEED,
+    vr::DRIVE_ACCELERATION,
+    vr::ROTOR_ACCELERATION,
+    vr::BRAKE_ACCELERATION,
+    vr::TIRE_ACCELERATION,
+    vr::BRAKE_TORQUE,
+];
+/// (value reference, name) of every parameter.
+const PARAMETERS: [(u32, &str); 15] = [
+    (vr::JD, "Jd"),
+    (vr::JR, "Jr"),
+    (vr::JB, "Jb"),
+    (vr::JT, "Jt"),
+    (vr::KD, "kd"),
+    (vr::KB, "kb"),
+    (vr::KT, "kt"),
+    (vr::CD, "cd"),
+    (vr::CB, "cb"),
+    (vr::CT, "ct"),
+    (vr::DD, "dd"),
+    (vr::DT, "dt"),
+    (vr::RB, "rb"),
+    (vr::MU_S, "mu_s"),
+    (vr::MU_K, "mu_k"),
+];
+
+// ------------------------------------------------------------------------------------------
+// Per-thread allocation accounting (for what fmi2FreeInstance releases).
+
+struct Counting;
+
+thread_local! {
+    static LIVE_BYTES: Cell<isize> = const { Cell::new(0) };
+}
+
+fn account(delta: isize) {
+    let _ = LIVE_BYTES.try_with(|b| b.set(b.get() + delta));
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        account(layout.size() as isize);
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
+        account(layout.size() as isize);
+        unsafe { System.alloc_zeroed(layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        account(new_size as isize - layout.size() as isize);
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        account(-(layout.size() as isize));
+        unsafe { System.dealloc(ptr, layout) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Bytes this thread allocated and did not free while `f` ran.
+fn retained_by(f: impl FnOnce()) -> isize {
+    let before = LIVE_BYTES.with(|b| b.get());
+    f();
+    LIVE_BYTES.with(|b| b.get()) - before
+}
+
+// ------------------------------------------------------------------------------------------
+// An importer: callbacks with a recording logger, and one instance.
+
+#[derive(Clone, Debug)]
+struct Message {
+    instance: String,
+    status: c_int,
+    category: String,
+    text: String,
+}
+
+#[derive(Default)]
+struct Log(Mutex<Vec<Message>>);
+
+/// `fmi2CallbackFunctions` (same layout as the crate's, whose fields are private).
+#[repr(C)]
+struct Callbacks {
+    logger: Option<LoggerFn>,
+    allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
+    free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
+    step_finished: Option<unsafe extern "C" fn(*mut c_void, c_int)>,
+    component_environment: *mut c_void,
+}
+
+/// The logger with its first variadic argument received as a sixth parameter: the FMU sends
+/// the format "%s" and one string (checked below). On x86_64 and AArch64 Linux the registers of
+/// such a variadic call are those of the non-variadic one.
+type LoggerFn = unsafe extern "C" fn(
+    *mut c_void,
+    *const c_char,
+    c_int,
+    *const c_char,
+    *const c_char,
+    *const c_char,
+);
+
+unsafe fn lossy(s: *const c_char) -> String {
+    if s.is_null() {
+        "(NULL)".into()
+    } else {
+        unsafe { CStr::from_ptr(s) }.to_string_lossy().into_owned()
+    }
+}
+
+unsafe extern "C" fn record(
+    env: *mut c_void,
+    instance: *const c_char,
+    status: c_int,
+    category: *const c_char,
+    format: *const c_char,
+    arg: *const c_char,
+) {
+    unsafe {
+        assert!(
+            !format.is_null() && CStr::from_ptr(format) == c"%s",
+            "the FMU must log with the format \"%s\""
+        );
+        let message = Message {
+            instance: lossy(instance),
+            status,
+            category: lossy(category),
+            text: lossy(arg),
+        };
+        if let Some(log) = (env as *const Log).as_ref() {
+            log.0
+                .lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .push(message);
+        }
+    }
+}
+
+impl Callbacks {
+    fn recording(log: &Log) -> Box<Callbacks> {
+        Box::new(Callbacks {
+            logger: Some(record),
+            allocate_memory: None,
+            free_memory: None,
+            step_finished: None,
+            component_environment: log as *const Log as *mut c_void,
+        })
+    }
+
+    fn as_ptr(&self) -> *const CallbackFunctions {
+        self as *const Callbacks as *const CallbackFunctions
+    }
+}
+
+fn guid() -> CString {
+    CString::new(md::GUID).unwrap()
+}
+
+/// One instance and its log; freed on drop.
+struct Fmu {
+    c: Fmi2Component,
+    log: Box<Log>,
+    _callbacks: Box<Callbacks>,
+}
+
+impl Fmu {
+    fn new() -> Fmu {
+        Fmu::with_resource(Some(c"file:///tmp/"))
+    }
+
+    fn with_resource(resource: Option<&CStr>) -> Fmu {
+        let log = Box::<Log>::default();
+        let callbacks = Callbacks::recording(&log);
+        let c = unsafe {
+            fmi::fmi2Instantiate(
+                c"robust".as_ptr(),
+                1,
+                guid().as_ptr(),
+                resource.map_or(null(), |r| r.as_ptr()),
+                callbacks.as_ptr(),
+                0,
+                0,
+            )
+        };
+        assert!(!c.is_null(), "fmi2Instantiate: {:?}", log.0.lock().unwrap());
+        Fmu {
+            c,
+            log,
+            _callbacks: callbacks,
+        }
+    }
+
+    /// Instantiated, set up (start 0, no stop time) and initialized with `inputs`.
+    fn running(inputs: [f64; 3]) -> Fmu {
+        Fmu::running_with(inputs, &[])
+    }
+
+    fn running_with(inputs: [f64; 3], parameters: &[(u32, f64)]) -> Fmu {
+        let fmu = Fmu::new();
+        fmu.ok(fmu.setup());
+        for &(vr, value) in parameters {
+            fmu.ok(fmu.set(&[vr], &[value]));
+        }
+        fmu.ok(unsafe { fmi::fmi2EnterInitializationMode(fmu.c) });
+        let s = fmu.set(&INPUTS, &inputs);
+        assert!(s == OK || s == WARNING, "{s}: {:?}", fmu.messages());
+        fmu.ok(unsafe { fmi::fmi2ExitInitializationMode(fmu.c) });
+        fmu
+    }
+
+    fn setup(&self) -> c_int {
+        unsafe { fmi::fmi2SetupExperiment(self.c, 0, 0.0, 0.0, 0, 0.0) }
+    }
+
+    fn ok(&self, status: c_int) {
+        assert_eq!(status, OK, "messages: {:#?}", self.messages());
+    }
+
+    fn set(&self, vrs: &[u32], values: &[f64]) -> c_int {
+        assert_eq!(vrs.len(), values.len());
+        unsafe { fmi::fmi2SetReal(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
+    }
+
+    fn get(&self, vrs: &[u32]) -> Vec<f64> {
+        let mut values = vec![f64::NAN; vrs.len()];
+        let s = unsafe { fmi::fmi2GetReal(self.c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) };
+        self.ok(s);
+        values
+    }
+
+    fn step(&self, t: f64, h: f64) -> c_int {
+        unsafe { fmi::fmi2DoStep(self.c, t, h, 1) }
+    }
+
+    fn messages(&self) -> Vec<Message> {
+        self.log.0.lock().unwrap().clone()
+    }
+
+    fn take_messages(&self) -> Vec<Message> {
+        std::mem::take(&mut *self.log.0.lock().unwrap())
+    }
+
+    /// The state now, serialized (and the state freed).
+    fn serialized(&self) -> Vec<u8> {
+        let mut s = null_mut();
+        let mut size = 0;
+        unsafe {
+            self.ok(fmi::fmi2GetFMUstate(self.c, &mut s));
+            self.ok(fmi::fmi2SerializedFMUstateSize(self.c, s, &mut size));
+            let mut bytes = vec![0u8; size];
+            self.ok(fmi::fmi2SerializeFMUstate(
+                self.c,
+                s,
+                bytes.as_mut_ptr() as *mut c_char,
+                size,
+            ));
+            self.ok(fmi::fmi2FreeFMUstate(self.c, &mut s));
+            bytes
+        }
+    }
+}
+
+impl Drop for Fmu {
+    fn drop(&mut self) {
+        unsafe { fmi::fmi2FreeInstance(self.c) };
+    }
+}
+
+/// The last message, which must explain a refusal: status, logStatusError, and `words` in it.
+fn assert_refused(fmu: &Fmu, status: c_int, what: &str, words: &[&str]) {
+    let messages = fmu.take_messages();
+    assert_eq!(status, ERROR, "{what}: status; messages {messages:#?}");
+    let m = messages
+        .iter()
+        .rev()
+        .find(|m| m.status == ERROR)
+        .unwrap_or_else(|| panic!("{what}: refused without a message"));
+    assert_eq!(m.category, "logStatusError", "{what}: {m:?}");
+    assert_eq!(m.instance, "robust", "{what}: {m:?}");
+    assert!(m.text.starts_with("fmi2"), "{what}: {m:?}");
+    for w in words {
+        assert!(m.text.contains(w), "{what}: {w:?} not in {:?}", m.text);
+    }
+}
+
+fn slip_line() -> f64 {
+    physics::slip_line(&Parameters::AUTOMATIC, 76.8, 0.0)
+}
+
+/// The AT paper's brake release.
+fn paper_force(t: f64) -> f64 {
+    slip_line() + 15.0 - 30.0 * (t / 0.4).tanh()
+}
+
+// ------------------------------------------------------------------------------------------
+// Pointers and arrays.
+
+#[test]
+fn version_and_platform() {
+    assert_eq!(unsafe { CStr::from_ptr(fmi::fmi2GetVersion()) }, c"2.0");
+    assert_eq!(
+        unsafe { CStr::from_ptr(fmi::fmi2GetTypesPlatform()) },
+        c"default"
+    );
+}
+
+/// Every export that takes a component, called with `c`; returns (name, status).
+unsafe fn call_every_export(c: Fmi2Component) -> Vec<(&'static str, c_int)> {
+    let vr = [1u32];
+    let mut real = [0.0f64];
+    let mut int = [0 as c_int];
+    let mut string = [null::<c_char>()];
+    let order = [1 as c_int];
+    let mut state: *mut c_void = null_mut();
+    let mut size = 0usize;
+    let mut bytes = [0 as c_char; 64];
+    let names = [c"logAll".as_ptr()];
+    unsafe {
+        vec![
+            (
+                "SetDebugLogging",
+                fmi::fmi2SetDebugLogging(c, 1, 1, names.as_ptr()),
+            ),
+            (
+                "SetupExperiment",
+                fmi::fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0),
+            ),
+            (
+                "EnterInitializationMode",
+                fmi::fmi2EnterInitializationMode(c),
+            ),
+            ("ExitInitializationMode", fmi::fmi2ExitInitializationMode(c)),
+            ("Terminate", fmi::fmi2Terminate(c)),
+            ("Reset", fmi::fmi2Reset(c)),
+            (
+                "GetReal",
+                fmi::fmi2GetReal(c, vr.as_ptr(), 1, real.as_mut_ptr()),
+            ),
+            (
+                "GetInteger",
+                fmi::fmi2GetInteger(c, vr.as_ptr(), 1, int.as_mut_ptr()),
+            ),
+            (
+                "GetBoolean",
+                fmi::fmi2GetBoolean(c, vr.as_ptr(), 1, int.as_mut_ptr()),
+            ),
+            (
+                "GetString",
+                fmi::fmi2GetString(c, vr.as_ptr(), 1, string.as_mut_ptr()),
+            ),
+            (
+                "SetReal",
+                fmi::fmi2SetReal(c, vr.as_ptr(), 1, real.as_ptr()),
+            ),
+            (
+                "SetInteger",
+                fmi::fmi2SetInteger(c, vr.as_ptr(), 1, int.as_ptr()),
+            ),
+            (
+                "SetBoolean",
+                fmi::fmi2SetBoolean(c, vr.as_ptr(), 1, int.as_ptr()),
+            ),
+            (
+                "SetString",
+                fmi::fmi2SetString(c, vr.as_ptr(), 1, string.as_ptr()),
+            ),
+            ("GetFMUstate", fmi::fmi2GetFMUstate(c, &mut state)),
+            ("SetFMUstate", fmi::fmi2SetFMUstate(c, state)),
+            ("FreeFMUstate", fmi::fmi2FreeFMUstate(c, &mut state)),
+            (
+                "SerializedFMUstateSize",
+                fmi::fmi2SerializedFMUstateSize(c, state, &mut size),
+            ),
+            (
+                "SerializeFMUstate",
+                fmi::fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr(), bytes.len()),
+            ),
+            (
+                "DeSerializeFMUstate",
+                fmi::fmi2DeSerializeFMUstate(c, bytes.as_ptr(), bytes.len(), &mut state),
+            ),
+            (
+                "GetDirectionalDerivative",
+                fmi::fmi2GetDirectionalDerivative(
+                    c,
+                    vr.as_ptr(),
+                    1,
+                    vr.as_ptr(),
+                    1,
+                    real.as_ptr(),
+                    real.as_mut_ptr(),
+                ),
+            ),
+            (
+                "SetRealInputDerivatives",
+                fmi::fmi2SetRealInputDerivatives(c, vr.as_ptr(), 1, order.as_ptr(), real.as_ptr()),
+            ),
+            (
+                "GetRealOutputDerivatives",
+                fmi::fmi2GetRealOutputDerivatives(
+                    c,
+                    vr.as_ptr(),
+                    1,
+                    order.as_ptr(),
+                    real.as_mut_ptr(),
+                ),
+            ),
+            ("DoStep", fmi::fmi2DoStep(c, 0.0, 1e-4, 1)),
+            ("CancelStep", fmi::fmi2CancelStep(c)),
+            ("GetStatus", fmi::fmi2GetStatus(c, 0, int.as_mut_ptr())),
+            (
+                "GetRealStatus",
+                fmi::fmi2GetRealStatus(c, 2, real.as_mut_ptr()),
+            ),
+            (
+                "GetIntegerStatus",
+                fmi::fmi2GetIntegerStatus(c, 0, int.as_mut_ptr()),
+            ),
+            (
+                "GetBooleanStatus",
+                fmi::fmi2GetBooleanStatus(c, 3, int.as_mut_ptr()),
+            ),
+            (
+                "GetStringStatus",
+                fmi::fmi2GetStringStatus(c, 0, string.as_mut_ptr()),
+            ),
+        ]
+    }
+}
+
+#[test]
+fn null_and_foreign_components_are_refused_by_every_export() {
+    // A zeroed block as large as an instance: readable, but not one of ours.
+    let foreign = vec![0u64; std::mem::size_of::<brakegroan::instance::Instance>() / 8 + 64];
+    for (what, c) in [
+        ("NULL", null_mut()),
+        ("foreign", foreign.as_ptr() as Fmi2Component),
+    ] {
+        let results = unsafe { call_every_export(c) };
+        assert_eq!(results.len(), 30);
+        for (name, status) in results {
+            assert_eq!(status, ERROR, "fmi2{name} with a {what} component");
+        }
+        unsafe { fmi::fmi2FreeInstance(c) }; // ignored
+    }
+    assert!(
+        foreign.iter().all(|&w| w == 0),
+        "the foreign block was written"
+    );
+}
+
+#[test]
+fn null_arrays_with_elements_are_refused() {
+    let fmu = Fmu::running([1000.0, 76.8, 0.0]);
+    let c = fmu.c;
+    let vr = [vr::BRAKE_NORMAL_FORCE];
+    let out = [vr::SLIP_VELOCITY];
+    let mut real = [0.0];
+    let mut int = [0];
+    let order = [1];
+    let mut string = [null::<c_char>()];
+    let mut state = null_mut();
+    unsafe {
+        // Each call, then its message.
+        macro_rules! refused {
+            ($what:expr, $call:expr) => {{
+                let status = $call;
+                assert_refused(&fmu, status, $what, &["NULL"]);
+            }};
+        }
+        refused!(
+            "GetReal vr",
+            fmi::fmi2GetReal(c, null(), 1, real.as_mut_ptr())
+        );
+        refused!(
+            "GetReal value",
+            fmi::fmi2GetReal(c, vr.as_ptr(), 1, null_mut())
+        );
+        refused!(
+            "GetInteger vr",
+            fmi::fmi2GetInteger(c, null(), 1, int.as_mut_ptr())
+        );
+        refused!(
+            "GetInteger value",
+            fmi::fmi2GetInteger(c, [vr::STICK_SLIP_TRANSITIONS].as_ptr(), 1, null_mut())
+        );
+        refused!(
+            "GetBoolean vr",
+            fmi::fmi2GetBoolean(c, null(), 1, int.as_mut_ptr())
+        );
+        refused!(
+            "GetBoolean value",
+            fmi::fmi2GetBoolean(c, [vr::STICKING].as_ptr(), 1, null_mut())
+        );
+        refused!(
+            "GetString vr",
+            fmi::fmi2GetString(c, null(), 1, string.as_mut_ptr())
+        );
+        refused!(
+            "GetString value",
+            fmi::fmi2GetString(c, vr.as_ptr(), 1, null_mut())
+        );
+        refused!("SetReal vr", fmi::fmi2SetReal(c, null(), 1, real.as_ptr()));
+        refused!("SetReal value", fmi::fmi2SetReal(c, vr.as_ptr(), 1, null()));
+        refused!(
+            "SetInteger vr",
+            fmi::fmi2SetInteger(c, null(), 1, int.as_ptr())
+        );
+        refused!(
+            "SetInteger value",
+            fmi::fmi2SetInteger(c, vr.as_ptr(), 1, null())
+        );
+        refused!(
+            "SetBoolean vr",
+            fmi::fmi2SetBoolean(c, null(), 1, int.as_ptr())
+        );
+        refused!(
+            "SetBoolean value",
+            fmi::fmi2SetBoolean(c, vr.as_ptr(), 1, null())
+        );
+        refused!(
+            "SetString vr",
+            fmi::fmi2SetString(c, null(), 1, string.as_ptr())
+        );
+        refused!(
+            "SetString value",
+            fmi::fmi2SetString(c, vr.as_ptr(), 1, null())
+        );
+        refused!(
+            "SetRealInputDerivatives vr",
+            fmi::fmi2SetRealInputDerivatives(c, null(), 1, order.as_ptr(), real.as_ptr())
+        );
+        refused!(
+            "SetRealInputDerivatives order",
+            fmi::fmi2SetRealInputDerivatives(c, vr.as_ptr(), 1, null(), real.as_ptr())
+        );
+        refused!(
+            "SetRealInputDerivatives value",
+            fmi::fmi2SetRealInputDerivatives(c, vr.as_ptr(), 1, order.as_ptr(), null())
+        );
+        refused!(
+            "GetRealOutputDerivatives vr",
+            fmi::fmi2GetRealOutputDerivatives(c, null(), 1, order.as_ptr(), real.as_mut_ptr(),)
+        );
+        refused!(
+            "GetRealOutputDerivatives order",
+            fmi::fmi2GetRealOutputDerivatives(c, out.as_ptr(), 1, null(), real.as_mut_ptr())
+        );
+        refused!(
+            "GetRealOutputDerivatives value",
+            fmi::fmi2GetRealOutputDerivatives(c, out.as_ptr(), 1, order.as_ptr(), null_mut())
+        );
+        refused!(
+            "SetDebugLogging categories",
+            fmi::fmi2SetDebugLogging(c, 1, 1, null())
+        );
+        refused!(
+            "DeSerializeFMUstate bytes",
+            fmi::fmi2DeSerializeFMUstate(c, null(), 100, &mut state)
+        );
+        refused!("GetFMUstate FMUstate", fmi::fmi2GetFMUstate(c, null_mut()));
+        refused!(
+            "GetRealStatus value",
+            fmi::fmi2GetRealStatus(c, 2, null_mut())
+        );
+        refused!(
+            "GetBooleanStatus value",
+            fmi::fmi2GetBooleanStatus(c, 3, null_mut())
+        );
+        refused!("GetStatus value", fmi::fmi2GetStatus(c, 0, null_mut()));
+        refused!(
+            "GetIntegerStatus value",
+            fmi::fmi2GetIntegerStatus(c, 0, null_mut())
+        );
+        refused!(
+            "GetStringStatus value",
+            fmi::fmi2GetStringStatus(c, 0, null_mut())
+        );
+        assert!(state.is_null());
+        // Serialization with a NULL buffer of a positive size.
+        fmu.ok(fmi::fmi2GetFMUstate(c, &mut state));
+        let mut size = 0;
+        fmu.ok(fmi::fmi2SerializedFMUstateSize(c, state, &mut size));
+        let s = fmi::fmi2SerializeFMUstate(c, state, null_mut(), size);
+        assert_refused(&fmu, s, "SerializeFMUstate bytes", &["NULL"]);
+        let s = fmi::fmi2SerializedFMUstateSize(c, state, null_mut());
+        assert_refused(&fmu, s, "SerializedFMUstateSize size", &["NULL"]);
+        fmu.ok(fmi::fmi2FreeFMUstate(c, &mut state));
+        // fmi2FreeFMUstate(NULL) and of a NULL state are no-ops.
+        fmu.ok(fmi::fmi2FreeFMUstate(c, null_mut()));
+        fmu.ok(fmi::fmi2FreeFMUstate(c, &mut state));
+    }
+    // Nothing of the above disturbed the instance.
+    fmu.ok(fmu.step(0.0, 1e-4));
+}
+
+#[test]
+fn zero_elements_with_null_arrays_are_ok() {
+    let fmu = Fmu::new();
+    let c = fmu.c;
+    unsafe {
+        // Instantiated: setters; logging.
+        fmu.ok(fmi::fmi2SetReal(c, null(), 0, null()));
+        fmu.ok(fmi::fmi2SetInteger(c, null(), 0, null()));
+        fmu.ok(fmi::fmi2SetBoolean(c, null(), 0, null()));
+        fmu.ok(fmi::fmi2SetString(c, null(), 0, null()));
+        fmu.ok(fmi::fmi2SetRealInputDerivatives(
+            c,
+            null(),
+            0,
+            null(),
+            null(),
+        ));
+        fmu.ok(fmi::fmi2SetDebugLogging(c, 1, 0, null()));
+        fmu.ok(fmi::fmi2SetDebugLogging(c, 0, 0, null()));
+        fmu.ok(fmu.setup());
+        fmu.ok(fmi::fmi2EnterInitializationMode(c));
+        // Initialization mode: getters.
+        fmu.ok(fmi::fmi2GetReal(c, null(), 0, null_mut()));
+        fmu.ok(fmi::fmi2GetInteger(c, null(), 0, null_mut()));
+        fmu.ok(fmi::fmi2GetBoolean(c, null(), 0, null_mut()));
+        fmu.ok(fmi::fmi2GetString(c, null(), 0, null_mut()));
+        fmu.ok(fmi::fmi2ExitInitializationMode(c));
+        // Stepping: everything again, and output derivatives.
+        fmu.ok(fmi::fmi2GetReal(c, null(), 0, null_mut()));
+        fmu.ok(fmi::fmi2SetReal(c, null(), 0, null()));
+        fmu.ok(fmi::fmi2GetRealOutputDerivatives(
+            c,
+            null(),
+            0,
+            null(),
+            null_mut(),
+        ));
+        fmu.ok(fmi::fmi2SetRealInputDerivatives(
+            c,
+            null(),
+            0,
+            null(),
+            null(),
+        ));
+    }
+    assert!(fmu.messages().is_empty(), "{:?}", fmu.messages());
+}
+
+#[test]
+fn unknown_and_wrong_typed_value_references_are_refused() {
+    let fmu = Fmu::running([1000.0, 76.8, 0.0]);
+    let c = fmu.c;
+    let mut real = [f64::NAN];
+    let mut int = [-1];
+    let mut string = [null::<c_char>()];
+    let order = [1];
+    unsafe {
+        for bad in [0, 4, 9, 25, 99, 116, 1000, u32::MAX] {
+            let b = [bad];
+            let n = bad.to_string();
+            let s = fmi::fmi2GetReal(c, b.as_ptr(), 1, real.as_mut_ptr());
+            assert_refused(&fmu, s, "GetReal unknown", &[&n]);
+            let s = fmi::fmi2SetReal(c, b.as_ptr(), 1, [1.0].as_ptr());
+            assert_refused(&fmu, s, "SetReal unknown", &[&n]);
+            let s = fmi::fmi2GetInteger(c, b.as_ptr(), 1, int.as_mut_ptr());
+            assert_refused(&fmu, s, "GetInteger unknown", &[&n]);
+            let s = fmi::fmi2GetBoolean(c, b.as_ptr(), 1, int.as_mut_ptr());
+            assert_refused(&fmu, s, "GetBoolean unknown", &[&n]);
+            let s = fmi::fmi2GetString(c, b.as_ptr(), 1, string.as_mut_ptr());
+            assert_refused(&fmu, s, "GetString unknown", &[&n]);
+            let s =
+                fmi::fmi2SetRealInputDerivatives(c, b.as_ptr(), 1, order.as_ptr(), [1.0].as_ptr());
+            assert_refused(&fmu, s, "SetRealInputDerivatives unknown", &[&n]);
+            let s = fmi::fmi2GetRealOutputDerivatives(
+                c,
+                b.as_ptr(),
+                1,
+                order.as_ptr(),
+                real.as_mut_ptr(),
+            );
+            assert_refused(&fmu, s, "GetRealOutputDerivatives unknown", &[&n]);
+        }
+        // Wrong types: the Boolean and the Integer output read as Real, Reals as Integer and
+        // Boolean, anything set as Integer/Boolean/String, outputs set, parameters given
+        // input derivatives, inputs asked for output derivatives.
+        macro_rules! refused {
+            ($what:expr, $call:expr, $word:expr) => {{
+                let status = $call;
+                assert_refused(&fmu, status, $what, &[$word]);
+            }};
+        }
+        refused!(
+            "GetReal Boolean",
+            fmi::fmi2GetReal(c, [vr::STICKING].as_ptr(), 1, real.as_mut_ptr()),
+            "114"
+        );
+        refused!(
+            "GetReal Integer",
+            fmi::fmi2GetReal(
+                c,
+                [vr::STICK_SLIP_TRANSITIONS].as_ptr(),
+                1,
+                real.as_mut_ptr()
+            ),
+            "115"
+        );
+        refused!(
+            "GetInteger Real",
+            fmi::fmi2GetInteger(c, [vr::SLIP_VELOCITY].as_ptr(), 1, int.as_mut_ptr()),
+            "100"
+        );
+        refused!(
+            "GetInteger Boolean",
+            fmi::fmi2GetInteger(c, [vr::STICKING].as_ptr(), 1, int.as_mut_ptr()),
+            "114"
+        );
+        refused!(
+            "GetBoolean Integer",
+            fmi::fmi2GetBoolean(
+                c,
+                [vr::STICK_SLIP_TRANSITIONS].as_ptr(),
+                1,
+                int.as_mut_ptr()
+            ),
+            "115"
+        );
+        refused!(
+            "SetInteger input",
+            fmi::fmi2SetInteger(c, [vr::BRAKE_NORMAL_FORCE].as_ptr(), 1, [5].as_ptr()),
+            "brakeNormalForce"
+        );
+        refused!(
+            "SetBoolean output",
+            fmi::fmi2SetBoolean(c, [vr::STICKING].as_ptr(), 1, [1].as_ptr()),
+            "sticking"
+        );
+        refused!(
+            "SetString parameter",
+            fmi::fmi2SetString(c, [vr::MU_S].as_ptr(), 1, [c"0.5".as_ptr()].as_ptr()),
+            "mu_s"
+        );
+        refused!(
+            "SetReal output",
+            fmi::fmi2SetReal(c, [vr::SLIP_VELOCITY].as_ptr(), 1, [1.0].as_ptr()),
+            "slipVelocity"
+        );
+        refused!(
+            "SetReal Integer output",
+            fmi::fmi2SetReal(c, [vr::STICK_SLIP_TRANSITIONS].as_ptr(), 1, [1.0].as_ptr()),
+            "115"
+        );
+        refused!(
+            "SetRealInputDerivatives parameter",
+            fmi::fmi2SetRealInputDerivatives(
+                c,
+                [vr::JD].as_ptr(),
+                1,
+                order.as_ptr(),
+                [1.0].as_ptr(),
+            ),
+            "10"
+        );
+        refused!(
+            "GetRealOutputDerivatives input",
+            fmi::fmi2GetRealOutputDerivatives(
+                c,
+                [vr::DRIVE_TORQUE].as_ptr(),
+                1,
+                order.as_ptr(),
+                real.as_mut_ptr(),
+            ),
+            "2"
+        );
+        // A bad reference after good ones: refused, and nothing of the call is stored.
+        let before = fmu.get(&INPUTS);
+        let s = fmi::fmi2SetReal(
+            c,
+            [vr::BRAKE_NORMAL_FORCE, vr::DRIVE_TORQUE, 77].as_ptr(),
+            3,
+            [5.0, 6.0, 7.0].as_ptr(),
+        );
+        assert_refused(&fmu, s, "SetReal mixed", &["77"]);
+        assert_eq!(fmu.get(&INPUTS), before);
+    }
+    fmu.ok(fmu.step(0.0, 1e-4));
+}
+
+#[test]
+fn instantiate_refusals_return_null_with_a_logged_reason() {
+    let good = guid();
+    type Case<'a> = (
+        &'a str,
+        Option<&'a CStr>,
+        c_int,
+        Option<&'a CStr>,
+        &'a [&'a str],
+    );
+    let cases: [Case; 7] = [
+        (
+            "wrong GUID",
+            Some(c"robust"),
+            1,
+            Some(c"{00000000-0000-0000-0000-000000000000}"),
+            &["GUID", "{00000000-0000-0000-0000-000000000000}"],
+        ),
+        ("NULL GUID", Some(c"robust"), 1, None, &["GUID"]),
+        (
+            "empty name",
+            Some(c""),
+            1,
+            Some(good.as_c_str()),
+            &["instanceName"],
+        ),
+        (
+            "NULL name",
+            None,
+            1,
+            Some(good.as_c_str()),
+            &["instanceName"],
+        ),
+        (
+            "ModelExchange",
+            Some(c"robust"),
+            0,
+            Some(good.as_c_str()),
+            &["fmuType", "Co-Simulation"],
+        ),
+        (
+            "fmuType 2",
+            Some(c"robust"),
+            2,
+            Some(good.as_c_str()),
+            &["fmuType"],
+        ),
+        (
+            "fmuType -1",
+            Some(c"robust"),
+            -1,
+            Some(good.as_c_str()),
+            &["fmuType"],
+        ),
+    ];
+    for (what, name, kind, guid, words) in cases {
+        let log = Box::<Log>::default();
+        let callbacks = Callbacks::recording(&log);
+        let c = unsafe {
+            fmi::fmi2Instantiate(
+                name.map_or(null(), |n| n.as_ptr()),
+                kind,
+                guid.map_or(null(), |g| g.as_ptr()),
+                c"file:///tmp/".as_ptr(),
+                callbacks.as_ptr(),
+                0,
+                0,
+            )
+        };
+        let messages = log.0.lock().unwrap().clone();
+        assert!(c.is_null(), "{what}: instantiated");
+        let m = messages
+            .iter()
+            .find(|m| m.status == ERROR)
+            .unwrap_or_else(|| panic!("{what}: no message"));
+        assert_eq!(m.category, "logStatusError", "{what}");
+        assert!(m.text.starts_with("fmi2Instantiate"), "{what}: {m:?}");
+        for w in words {
+            assert!(m.text.contains(w), "{what}: {w:?} not in {:?}", m.text);
+        }
+    }
+}
+
+#[test]
+fn instantiate_without_callbacks_or_logger() {
+    let g = guid();
+    // NULL callbacks struct: NULL (nowhere to report to).
+    let c = unsafe { fmi::fmi2Instantiate(c"x".as_ptr(), 1, g.as_ptr(), null(), null(), 0, 1) };
+    assert!(c.is_null());
+    // A callbacks struct without logger: works, silently, errors included.
+    let callbacks = Callbacks {
+        logger: None,
+        allocate_memory: None,
+        free_memory: None,
+        step_finished: None,
+        component_environment: null_mut(),
+    };
+    let c = unsafe {
+        fmi::fmi2Instantiate(
+            c"x".as_ptr(),
+            1,
+            g.as_ptr(),
+            null(),
+            callbacks.as_ptr(),
+            0,
+            1,
+        )
+    };
+    assert!(!c.is_null());
+    unsafe {
+        assert_eq!(fmi::fmi2SetDebugLogging(c, 1, 0, null()), OK);
+        assert_eq!(fmi::fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), OK);
+        assert_eq!(fmi::fmi2EnterInitializationMode(c), OK);
+        assert_eq!(
+            fmi::fmi2SetReal(c, [1].as_ptr(), 1, [-5.0].as_ptr()),
+            WARNING
+        );
+        assert_eq!(
+            fmi::fmi2SetReal(c, [1].as_ptr(), 1, [f64::NAN].as_ptr()),
+            ERROR
+        );
+        assert_eq!(fmi::fmi2ExitInitializationMode(c), OK);
+        for k in 0..100 {
+            // Slipping (no friction) with logEvents on: switch messages go nowhere.
+            assert_eq!(fmi::fmi2DoStep(c, k as f64 * 1e-3, 1e-3, 1), OK);
+        }
+        assert_eq!(fmi::fmi2DoStep(c, 5.0, 1e-3, 1), ERROR);
+        assert_eq!(fmi::fmi2GetStatus(c, 0, &mut 0), DISCARD);
+        fmi::fmi2FreeInstance(c);
+    }
+}
+
+#[test]
+fn resource_locations_in_every_file_uri_form_are_accepted() {
+    for location in [
+        Some(c"file:///tmp/x"),
+        Some(c"file:/tmp/x"),
+        Some(c"file:///tmp/a%20b"),
+        Some(c"file://localhost/tmp/x"),
+        None,
+    ] {
+        let fmu = Fmu::with_resource(location);
+        assert!(
+            fmu.messages().is_empty(),
+            "{location:?}: {:?}",
+            fmu.messages()
+        );
+        fmu.ok(fmu.setup());
+    }
+    // Not a file URI: still instantiates (the model needs no resources).
+    let fmu = Fmu::with_resource(Some(c"http://example.org/x"));
+    fmu.ok(fmu.setup());
+}
+
+// ------------------------------------------------------------------------------------------
+// Values.
+
+/// Every settable Real with a value of its kind, for probing.
+fn settable() -> Vec<(u32, &'static str)> {
+    [
+        (vr::BRAKE_NORMAL_FORCE, "brakeNormalForce"),
+        (vr::DRIVE_TORQUE, "driveTorque"),
+        (vr::SLOPE_TORQUE, "slopeTorque"),
+    ]
+    .into_iter()
+    .chain(PARAMETERS)
+    .collect()
+}
+
+#[test]
+fn non_finite_values_are_refused_by_name_and_change_nothing() {
+    let all: Vec<u32> = settable().iter().map(|v| v.0).collect();
+    for phase in ["instantiated", "initialization", "stepping"] {
+        let fmu = Fmu::new();
+        if phase != "instantiated" {
+            fmu.ok(fmu.setup());
+            fmu.ok(unsafe { fmi::fmi2EnterInitializationMode(fmu.c) });
+        }
+        if phase == "stepping" {
+            fmu.ok(unsafe { fmi::fmi2ExitInitializationMode(fmu.c) });
+            fmu.ok(fmu.step(0.0, 1e-4));
+        }
+        let readable = phase != "instantiated";
+        let before = readable.then(|| fmu.get(&all));
+        for (vr, name) in settable() {
+            // After initialization only inputs and tunable parameters can be set at all.
+            let fixed = (vr::JD..=vr::DT).contains(&vr);
+            if phase == "stepping" && fixed {
+                continue;
+            }
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY] {
+                let s = fmu.set(&[vr], &[bad]);
+                assert_refused(&fmu, s, &format!("{phase}: {name} = {bad}"), &[name]);
+                // With a good value before it in the same call: all or nothing.
+                let other = if vr == vr::DRIVE_TORQUE {
+                    vr::SLOPE_TORQUE
+                } else {
+                    vr::DRIVE_TORQUE
+                };
+                let s = fmu.set(&[other, vr], &[1.5, bad]);
+                assert_refused(&fmu, s, &format!("{phase}: (.., {name} = {bad})"), &[name]);
+            }
+        }
+        if let Some(before) = before {
+            let after = fmu.get(&all);
+            assert_eq!(
+                before.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                after.iter().map(|v| v.to_bits()).collect::<Vec<_>>(),
+                "{phase}: values changed"
+            );
+        }
+        // Input derivatives too.
+        for bad in [f64::NAN, f64::INFINITY] {
+            let s = unsafe {
+                fmi::fmi2SetRealInputDerivatives(
+                    fmu.c,
+                    [vr::BRAKE_NORMAL_FORCE].as_ptr(),
+                    1,
+                    [1].as_ptr(),
+                    [bad].as_ptr(),
+                )
+            };
+            assert_refused(&fmu, s, "SetRealInputDerivatives", &["brakeNormalForce"]);
+        }
+    }
+    // Non-finite times.
+    let fmu = Fmu::new();
+    let s = unsafe { fmi::fmi2SetupExperiment(fmu.c, 0, 0.0, f64::NAN, 0, 0.0) };
+    assert_refused(&fmu, s, "SetupExperiment(NaN)", &["startTime"]);
+    let fmu = Fmu::running([1000.0, 76.8, 0.0]);
+    for (t, h) in [
+        (f64::NAN, 1e-4),
+        (0.0, f64::NAN),
+        (0.0, f64::INFINITY),
+        (f64::INFINITY, 1e-4),
+        (0.0, 0.0),
+        (0.0, -1e-4),
+    ] {
+        let s = fmu.step(t, h);
+        assert_refused(&fmu, s, &format!("DoStep({t}, {h})"), &[]);
+    }
+    fmu.ok(fmu.step(0.0, 1e-4));
+}
+
+#[test]
+fn parameters_outside_physics_are_refused_by_exit_initialization() {
+    // (parameter, value, value as the message prints it)
+    let mut cases: Vec<(u32, &str, f64, &str)> = Vec::new();
+    for (vr, name) in &PARAMETERS[..7] {
+        cases.push((*vr, name, 0.0, "0"));
+        cases.push((*vr, name, -1.5, "-1.5"));
+    }
+    cases.push((vr::RB, "rb", 0.0, "0"));
+    cases.push((vr::RB, "rb", -0.12, "-0.12"));
+    for (vr, name) in &PARAMETERS[7..12] {
+        cases.push((*vr, name, -1.0, "-1"));
+    }
+    cases.push((vr::MU_K, "mu_k", -0.1, "-0.1"));
+    cases.push((vr::MU_S, "mu_s", 0.3, "0.3")); // below mu_k = 0.4
+    for (vr, name, value, printed) in cases {
+        let fmu = Fmu::new();
+        fmu.ok(fmu.setup());
+        let s = fmu.set(&[vr], &[value]);
+        let what = format!("{name} = {value}");
+        if s == OK {
+            fmu.ok(unsafe { fmi::fmi2EnterInitializationMode(fmu.c) });
+            let s = unsafe { fmi::fmi2ExitInitializationMode(fmu.c) };
+            assert_refused(&fmu, s, &what, &[name, printed]);
+            // Still in initialization mode: a good value, and it starts.
+            let nominal = md::start_parameters()
+                .named()
+                .iter()
+                .find(|(n, _)| n == &name)
+                .unwrap()
+                .1;
+            fmu.ok(fmu.set(&[vr], &[nominal]));
+            fmu.ok(unsafe { fmi::fmi2ExitInitializationMode(fmu.c) });
+            fmu.ok(fmu.step(0.0, 1e-4));
+        } else {
+            assert_refused(&fmu, s, &what, &[name, printed]);
+        }
+    }
+    // The boundaries are physical: no damping, no kinetic friction, mu_s = mu_k.
+    for (vrs, values) in [
+        (vec![vr::CD, vr::CB, vr::CT, vr::DD, vr::DT], vec![0.0; 5]),
+        (vec![vr::MU_K], vec![0.0]),
+        (vec![vr::MU_S, vr::MU_K], vec![0.5, 0.5]),
+    ] {
+        let pairs: Vec<(u32, f64)> = vrs.iter().copied().zip(values).collect();
+        let fmu = Fmu::running_with([1000.0, 76.8, 0.0], &pairs);
+        fmu.ok(fmu.step(0.0, 1e-4));
+    }
+    // After initialization the tunable friction parameters are checked when set.
+    let fmu = Fmu::running([1000.0, 76.8, 0.0]);
+    let before = fmu.get(&[vr::RB, vr::MU_S, vr::MU_K]);
+    for (vrs, values, name) in [
+        (vec![vr::RB], vec![0.0], "rb"),
+        (vec![vr::MU_S], vec![0.3], "mu_s"),
+        (vec![vr::MU_K], vec![-0.2], "mu_k"),
+        (vec![vr::MU_K], vec![0.7], "mu_s"),
+    ] {
+        let s = fmu.set(&vrs, &values);
+        assert_refused(&fmu, s, &format!("tunable {name}"), &[name]);
+    }
+    assert_eq!(fmu.get(&[vr::RB, vr::MU_S, vr::MU_K]), before);
+    fmu.ok(fmu.set(&[vr::MU_S, vr::MU_K], &[0.7, 0.6]));
+    fmu.ok(fmu.step(0.0, 1e-4));
+}
+
+#[test]
+fn negative_brake_force_acts_as_zero_and_warns_once() {
+    let run = |force: f64| {
+        let fmu = Fmu::running([force, 76.8, 0.0]);
+        let mut out = Vec::new();
+        for k in 0..200 {
+            let s = fmu.set(&[vr::BRAKE_NORMAL_FORCE], &[force - k as f64]);
+            assert!(s == OK || s == WARNING);
+            fmu.ok(fmu.step(k as f64 * 1e-3, 1e-3));
+            out.push(fmu.get(&OUTPUTS));
+        }
+        (out, fmu.take_messages())
+    };
+    let (lifted, messages) = run(-100.0);
+    let warnings: Vec<&Message> = messages.iter().filter(|m| m.status == WARNING).collect();
+    assert_eq!(warnings.len(), 1, "{messages:#?}");
+    assert_eq!(warnings[0].category, "logStatusWarning");
+    assert!(
+        warnings[0].text.contains("brakeNormalForce"),
+        "{:?}",
+        warnings[0]
+    );
+    assert!(messages.iter().all(|m| m.status <= WARNING));
+    // Same motion as with no force at all (forces 0, -1, ... are lifted too).
+    let fmu = Fmu::running([0.0, 76.8, 0.0]);
+    for (k, expected) in lifted.iter().enumerate() {
+        fmu.set(&[vr::BRAKE_NORMAL_FORCE], &[0.0]);
+        fmu.ok(fmu.step(k as f64 * 1e-3, 1e-3));
+        let out = fmu.get(&OUTPUTS);
+        assert_eq!(&out, expected, "step {k}");
+        assert_eq!(out[13], 0.0, "brake torque with lifted pads");
+    }
+    // The first negative set returns fmi2Warning, with the warning naming it.
+    let fmu = Fmu::new();
+    assert_eq!(fmu.set(&[vr::BRAKE_NORMAL_FORCE], &[-1.0]), WARNING);
+    assert_eq!(fmu.set(&[vr::BRAKE_NORMAL_FORCE], &[-2.0]), OK);
+    assert_eq!(fmu.take_messages().len(), 1);
+}
+
+// ------------------------------------------------------------------------------------------
+// Extreme but finite inputs, steps and chattering.
+
+/// Runs `steps` steps of `h` under constant inputs; every step must end with fmi2OK and finite
+/// outputs, or with fmi2Error and a message. Returns (time taken, status of the last step).
+fn timed_run(inputs: [f64; 3], h: f64, steps: usize) -> (Duration, c_int, Vec<f64>) {
+    let fmu = Fmu::running(inputs);
+    fmu.take_messages();
+    let started = Instant::now();
+    let mut status = OK;
+    let mut outputs = fmu.get(&OUTPUTS);
+    for k in 0..steps {
+        // The master's time as start + k h (what the FMU's clock counts too).
+        status = fmu.step(k as f64 * h, h);
+        if status != OK {
+            assert_eq!(status, ERROR, "{inputs:?}, h = {h}: {:?}", fmu.messages());
+            assert!(!fmu.messages().is_empty());
+            break;
+        }
+        outputs = fmu.get(&OUTPUTS);
+        assert!(
+            outputs.iter().all(|v| v.is_finite()),
+            "{inputs:?}, h = {h}, step {k}: {outputs:?}"
+        );
+    }
+    (started.elapsed(), status, outputs)
+}
+
+fn report(what: &str, inputs: [f64; 3], h: f64, steps: usize) {
+    let (took, status, out) = timed_run(inputs, h, steps);
+    println!(
+        "  {what:30} {steps:5} x h = {h:5e} s: {:10.3} ms, status {status}, slip {:+.3e} rad/s, \
+         brake torque {:+.3e} N.m",
+        took.as_secs_f64() * 1e3,
+        out[0],
+        out[13]
+    );
+    assert_eq!(status, OK, "{what}");
+}
+
+fn build() -> &'static str {
+    if cfg!(debug_assertions) {
+        "debug"
+    } else {
+        "release"
+    }
+}
+
+#[test]
+fn extreme_finite_inputs_and_steps_end_in_bounded_time_without_nan() {
+    let line = slip_line();
+    let cases: [(&str, [f64; 3], f64, usize); 12] = [
+        ("Fn = 1e12 N", [1e12, 76.8, 0.0], 1e-4, 200),
+        ("Fn = 1e-300 N", [1e-300, 76.8, 0.0], 1e-4, 200),
+        ("Fn = 5e-324 N (subnormal)", [5e-324, 76.8, 0.0], 1e-4, 200),
+        ("Td = 1e9 N.m", [line, 1e9, 0.0], 1e-4, 200),
+        ("Td = -1e9 N.m", [line, -1e9, 0.0], 1e-4, 200),
+        ("Tv = 1e9, Td = -1e9 N.m", [line, -1e9, 1e9], 1e-4, 200),
+        ("Fn = 1e12 N, Td = 1e9 N.m", [1e12, 1e9, 0.0], 1e-4, 200),
+        (
+            "h = 1e-12 s, stick-slip",
+            [0.99 * line, 76.8, 0.0],
+            1e-12,
+            1000,
+        ),
+        ("h = 1e-12 s, Td = 1e9 N.m", [1e-300, 1e9, 0.0], 1e-12, 1000),
+        // The cost of a step grows with its length (one internal piece per 0.5 rad of the
+        // fastest mode): 1000 s steps are in `thousand_second_steps`.
+        ("h = 10 s, sticking", [1e12, 76.8, 0.0], 10.0, 1),
+        ("h = 10 s, slipping", [0.5 * line, 76.8, 0.0], 10.0, 1),
+        ("h = 10 s, Td = 1e9 N.m", [1e-300, 1e9, 0.0], 10.0, 1),
+    ];
+    println!("extreme inputs ({} build):", build());
+    for (what, inputs, h, steps) in cases {
+        report(what, inputs, h, steps);
+    }
+}
+
+/// Steps of 1000 s: ~0.1 s sticking and ~1 s slipping in release, 20 s each in debug.
+#[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "a 1000 s step takes ~20 s in debug: cargo test --release --test abi_robustness"
+)]
+fn thousand_second_steps() {
+    let line = slip_line();
+    println!("1000 s steps ({} build):", build());
+    report("h = 1e3 s, sticking", [1e12, 76.8, 0.0], 1e3, 1);
+    report("h = 1e3 s, slipping", [0.5 * line, 76.8, 0.0], 1e3, 1);
+    report("h = 1e3 s, Td = 1e9 N.m", [1e-300, 1e9, 0.0], 1e3, 1);
+}
+
+#[test]
+fn a_step_after_many_tiny_steps_still_meets_the_clock() {
+    // Masters that sum their steps: t_{k+1} = t_k + h in floating point.
+    let fmu = Fmu::running([0.99 * slip_line(), 76.8, 0.0]);
+    let mut t = 0.0;
+    for h in [1e-4, 1e-3, 3.3e-5] {
+        for _ in 0..300 {
+            fmu.ok(fmu.step(t, h));
+            t += h;
+        }
+    }
+}
+
+#[test]
+fn chattering_ends_the_step_with_an_error_and_the_instance_recovers() {
+    // mu_s = mu_k = 0.4 with the brake below the slip line (1600 N): slipping; the pad stops
+    // and breaks away again without end (Zeno). Whether and when the switches pile up beyond
+    // the bound depends on rounding, so several slow brake releases are tried (found with a
+    // seeded search; the first chatters at t = 0.0733 s with the solver of this writing).
+    let h = 1e-4;
+    let started = Instant::now();
+    let mut found = None;
+    for (ratio, slope) in [
+        (0.994_643_128, -8.322_689),
+        (1.001_238_281, -42.447_636),
+        (1.002_053_169, -12.085_295),
+        (1.006_311_806, -31.339_787),
+        (1.008_092_650, -26.058_194),
+        (0.992_434_617, -47.783_234),
+    ] {
+        let force = move |t: f64| ratio * slip_line() + slope * t;
+        let fmu = Fmu::running_with([force(0.0), 76.8, 0.0], &[(vr::MU_S, 0.4)]);
+        let mut saved = null_mut();
+        let mut refused = None;
+        for k in 0..1000 {
+            unsafe { fmu.ok(fmi::fmi2GetFMUstate(fmu.c, &mut saved)) };
+            fmu.ok(fmu.set(&[vr::BRAKE_NORMAL_FORCE], &[force(k as f64 * h)]));
+            let s = fmu.step(k as f64 * h, h);
+            if s != OK {
+                refused = Some((k, s));
+                break;
+            }
+        }
+        if let Some((k, s)) = refused {
+            found = Some((fmu, saved, k, s));
+            break;
+        }
+        unsafe { fmu.ok(fmi::fmi2FreeFMUstate(fmu.c, &mut saved)) };
+    }
+    let took = started.elapsed();
+    let (fmu, mut saved, k, status) =
+        found.expect("none of the mu_s = mu_k releases chatters within 0.1 s: find another");
+    println!(
+        "chattering refused at step {k} (t = {} s) after {took:?}",
+        k as f64 * h
+    );
+    let bound = MAX_SWITCHES_PER_PIECE.to_string();
+    assert_refused(&fmu, status, "chattering", &["chattering", &bound]);
+    // fmi2Error: no more steps, no fmi2Terminate; fmi2SetFMUstate to an earlier state works.
+    let s = fmu.step(k as f64 * h, h);
+    assert_refused(&fmu, s, "step after Error", &[]);
+    let s = unsafe { fmi::fmi2Terminate(fmu.c) };
+    assert_refused(&fmu, s, "Terminate after Error", &[]);
+    unsafe {
+        fmu.ok(fmi::fmi2SetFMUstate(fmu.c, saved));
+        fmu.ok(fmi::fmi2SetReal(
+            fmu.c,
+            [vr::MU_S].as_ptr(),
+            1,
+            [0.6].as_ptr(),
+        ));
+        fmu.ok(fmu.step(k as f64 * h, h));
+        fmu.ok(fmi::fmi2FreeFMUstate(fmu.c, &mut saved));
+        // fmi2Reset also gets out of Error.
+        fmu.ok(fmi::fmi2Reset(fmu.c));
+    }
+}
+
+// ------------------------------------------------------------------------------------------
+// FMU state bytes.
+
+#[test]
+fn damaged_state_bytes_are_refused_and_leave_the_target_state_alone() {
+    let fmu = Fmu::running([0.99 * slip_line(), 76.8, 0.0]);
+    for k in 0..300 {
+        fmu.ok(fmu.step(k as f64 * 1e-4, 1e-4));
+    }
+    let good = fmu.serialized();
+    let c = fmu.c;
+    // A target state that a refused call must not touch.
+    let mut target = null_mut();
+    unsafe { fmu.ok(fmi::fmi2GetFMUstate(c, &mut target)) };
+    let target_bytes = {
+        let mut size = 0;
+        unsafe { fmu.ok(fmi::fmi2SerializedFMUstateSize(c, target, &mut size)) };
+        let mut b = vec![0u8; size];
+        unsafe {
+            fmu.ok(fmi::fmi2SerializeFMUstate(
+                c,
+                target,
+                b.as_mut_ptr() as *mut c_char,
+                size,
+            ))
+        };
+        b
+    };
+    let mut damaged: Vec<(String, Vec<u8>)> = Vec::new();
+    for cut in 0..good.len() {
+        damaged.push((format!("truncated to {cut}"), good[..cut].to_vec()));
+    }
+    for byte in 0..good.len() {
+        for bit in 0..8 {
+            let mut b = good.clone();
+            b[byte] ^= 1 << bit;
+            damaged.push((format!("bit {bit} of byte {byte} flipped"), b));
+        }
+    }
+    let mut longer = good.clone();
+    longer.push(0);
+    damaged.push(("one byte longer".into(), longer));
+    damaged.push(("empty".into(), Vec::new()));
+    damaged.push(("zeros".into(), vec![0; good.len()]));
+    let mut refused = 0;
+    for (what, bytes) in &damaged {
+        for reuse in [false, true] {
+            let mut s = if reuse { target } else { null_mut() };
+            let status = unsafe {
+                fmi::fmi2DeSerializeFMUstate(
+                    c,
+                    bytes.as_ptr() as *const c_char,
+                    bytes.len(),
+                    &mut s,
+                )
+            };
+            assert_eq!(status, ERROR, "{what}");
+            assert_eq!(s, if reuse { target } else { null_mut() }, "{what}");
+            refused += 1;
+        }
+    }
+    fmu.take_messages();
+    // The target is intact, and the good bytes are accepted into it.
+    unsafe {
+        let mut s = target;
+        fmu.ok(fmi::fmi2DeSerializeFMUstate(
+            c,
+            good.as_ptr() as *const c_char,
+            good.len(),
+            &mut s,
+        ));
+        assert_eq!(s, target);
+        let mut size = 0;
+        fmu.ok(fmi::fmi2SerializedFMUstateSize(c, target, &mut size));
+        assert_eq!(size, target_bytes.len());
+        fmu.ok(fmi::fmi2SetFMUstate(c, target));
+        fmu.ok(fmi::fmi2FreeFMUstate(c, &mut target));
+    }
+    println!("{refused} damaged state byte strings refused");
+}
+
+#[test]
+fn a_state_round_trip_continues_bit_for_bit() {
+    let fmu = Fmu::running([paper_force(0.0), 76.8, 0.0]);
+    let h = 1e-4;
+    for k in 0..3000 {
+        fmu.ok(fmu.set(&[vr::BRAKE_NORMAL_FORCE], &[paper_force(k as f64 * h)]));
+        fmu.ok(fmu.step(k as f64 * h, h));
+    }
+    let bytes = fmu.serialized();
+    let continue_run = |fmu: &Fmu| {
+        (3000..3500)
+            .map(|k| {
+                fmu.ok(fmu.set(&[vr::BRAKE_NORMAL_FORCE], &[paper_force(k as f64 * h)]));
+                fmu.ok(fmu.step(k as f64 * h, h));
+                fmu.get(&OUTPUTS)
+            })
+            .collect::<Vec<_>>()
+    };
+    let expected = continue_run(&fmu);
+    // Another instance, restored from the bytes.
+    let other = Fmu::new();
+    let mut s = null_mut();
+    unsafe {
+        other.ok(fmi::fmi2DeSerializeFMUstate(
+            other.c,
+            bytes.as_ptr() as *const c_char,
+            bytes.len(),
+            &mut s,
+        ));
+        other.ok(fmi::fmi2SetFMUstate(other.c, s));
+        other.ok(fmi::fmi2FreeFMUstate(other.c, &mut s));
+    }
+    assert_eq!(continue_run(&other), expected);
+}
+
+// ------------------------------------------------------------------------------------------
+// Findings: these fail until the bugs they describe are fixed.
+
+/// Runs `f` on another thread; fails if it does not return within `limit` (the thread is then
+/// left spinning until the test binary exits).
+fn within<T: Send + 'static>(
+    limit: Duration,
+    what: &str,
+    f: impl FnOnce() -> T + Send + 'static,
+) -> T {
+    let (tx, rx) = std::sync::mpsc::channel();
+    std::thread::spawn(move || {
+        let _ = tx.send(f());
+    });
+    match rx.recv_timeout(limit) {
+        Ok(v) => v,
+        Err(_) => panic!("{what}: no answer within {limit:?} (hangs)"),
+    }
+}
+
+/// Regression (found by the random driver, fixed in 881ddc2): positive, finite parameters whose
+/// system matrices overflow (an inertia of 1e-310 gives k/J = inf; also Jb = 1e-310,
+/// kb = 1e308) passed `Parameters::validate`, and `physics::spectral_radius` then ran
+/// nalgebra's `complex_eigenvalues` on a matrix with infinities: its Schur iteration has no
+/// iteration cap and never ended. fmi2ExitInitializationMode hung (as did fmi2GetReal in
+/// initialization mode, which builds the start state). Now: fmi2Error naming the parameter.
+#[test]
+fn tiny_or_huge_parameters_do_not_hang() {
+    let status = within(
+        Duration::from_secs(20),
+        "ExitInitializationMode with Jt = 1e-310",
+        || {
+            let fmu = Fmu::running_with_status(&[(vr::JT, 1e-310)]);
+            (fmu.0, fmu.1.take_messages())
+        },
+    );
+    let (status, messages) = status;
+    assert!(
+        status == ERROR && messages.iter().any(|m| m.text.contains("Jt")),
+        "Jt = 1e-310: {status} {messages:?}"
+    );
+}
+
+impl Fmu {
+    /// Like `running_with`, but returns ExitInitializationMode's status instead of asserting.
+    fn running_with_status(parameters: &[(u32, f64)]) -> (c_int, Fmu) {
+        let fmu = Fmu::new();
+        fmu.ok(fmu.setup());
+        for &(vr, value) in parameters {
+            fmu.ok(fmu.set(&[vr], &[value]));
+        }
+        fmu.ok(unsafe { fmi::fmi2EnterInitializationMode(fmu.c) });
+        fmu.ok(fmu.set(&INPUTS, &[1000.0, 76.8, 0.0]));
+        let s = unsafe { fmi::fmi2ExitInitializationMode(fmu.c) };
+        (s, fmu)
+    }
+}
+
+/// Regression (found by the random driver, fixed since by `MAX_PIECES_PER_STEP`): a step
+/// costs one internal piece per 0.5 rad of the fastest mode. With a valid but very stiff
+/// parameter (kt = 1e81: ~1e38 pieces for 1e-4 s) the piece count saturated at usize::MAX and
+/// `MAX_SWITCHES_PER_PIECE * (pieces + 1)` overflowed: a debug build panicked ("attempt to add
+/// with overflow", caught: fmi2Fatal), a release build wrapped and looped over usize::MAX
+/// pieces. Now the step is refused with fmi2Error.
+#[test]
+fn stiff_but_valid_parameters_step_in_bounded_time() {
+    let (status, messages) = within(Duration::from_secs(20), "DoStep with kt = 1e81", || {
+        let (s, fmu) = Fmu::running_with_status(&[(vr::KT, 1e81)]);
+        if s != OK {
+            return (s, fmu.take_messages());
+        }
+        let s = fmu.step(0.0, 1e-4);
+        (s, fmu.take_messages())
+    });
+    assert!(
+        status == OK || status == ERROR,
+        "kt = 1e81: status {status} (fmi2Fatal = {FATAL}), {messages:?}"
+    );
+}
+
+/// Regression (found by the random driver, fixed in 881ddc2): finite inputs near the overflow
+/// limit stepped "successfully" to non-finite outputs. With driveTorque = f64::MAX the state
+/// stays finite for hundreds of 10 ms steps, but the accelerations computed from it overflow:
+/// fmi2DoStep returned fmi2OK and fmi2GetReal +-inf at once and NaN (driveAcceleration) from
+/// the 6th step. Now the step ends in fmi2Error.
+#[test]
+fn near_overflow_inputs_never_step_ok_to_nan() {
+    let fmu = Fmu::running([1161.9, f64::MAX, 0.0]);
+    for k in 0..10 {
+        let s = fmu.step(k as f64 * 1e-2, 1e-2);
+        if s != OK {
+            assert_eq!(s, ERROR);
+            return;
+        }
+        let out = fmu.get(&OUTPUTS);
+        assert!(
+            out.iter().all(|v| v.is_finite()),
+            "driveTorque = f64::MAX, step {k} returned fmi2OK with outputs {out:?}"
+        );
+    }
+}
+
+/// BUG (found by the random driver after 881ddc2): finite start loads near f64::MAX, set in
+/// initialization mode, give a start state (static equilibrium) whose accelerations overflow:
+/// with brakeNormalForce = 1081 N, driveTorque = slopeTorque = f64::MAX, fmi2GetReal returns
+/// fmi2OK with 4 NaN and 4 infinite outputs, in initialization mode and again after
+/// fmi2ExitInitializationMode (fmi2OK) until the first fmi2DoStep refuses the step. The same
+/// holds after steps under such loads: the state is left near overflow, and when the loads are
+/// set back to ordinary values the outputs recomputed for fmi2GetReal overflow.
+/// Expected: values this large are refused (by fmi2SetReal, or by fmi2ExitInitializationMode
+/// like the parameters), or at least no fmi2GetReal returns NaN with fmi2OK.
+#[test]
+fn near_overflow_start_loads_never_read_as_nan() {
+    let fmu = Fmu::new();
+    fmu.ok(fmu.setup());
+    fmu.ok(unsafe { fmi::fmi2EnterInitializationMode(fmu.c) });
+    let loads = [1081.0, f64::MAX, f64::MAX];
+    if fmu.set(&INPUTS, &loads) != OK {
+        return; // refused: fine
+    }
+    let read = |when: &str| {
+        let mut out = [0.0; OUTPUTS.len()];
+        let s =
+            unsafe { fmi::fmi2GetReal(fmu.c, OUTPUTS.as_ptr(), OUTPUTS.len(), out.as_mut_ptr()) };
+        assert!(
+            s != OK || out.iter().all(|v| v.is_finite()),
+            "{when}: fmi2GetReal returned fmi2OK with {out:?}"
+        );
+    };
+    read("initialization mode");
+    if unsafe { fmi::fmi2ExitInitializationMode(fmu.c) } == OK {
+        read("after fmi2ExitInitializationMode");
+    }
+}
+
+/// BUG (found by the random driver after 881ddc2; FMI 2.0 section 2.1.8 and the issue's "no
+/// non-finite input is stored"): inputs move along their derivatives over a step without a
+/// check, so a finite input and a finite derivative can store an infinite input. With the pads
+/// lifted (brakeNormalForce = -1e308 N, d/dt = -1e308 N/s) the force never enters the
+/// dynamics, fmi2DoStep(0, 1) returns fmi2OK and then
+/// - fmi2GetReal(brakeNormalForce) returns -inf with fmi2OK;
+/// - the instance's own FMU state, serialized by fmi2SerializeFMUstate, is refused by
+///   fmi2DeSerializeFMUstate ("FMU state is malformed: non-finite value").
+///
+/// Expected: the step is refused (fmi2Error) when an input would leave the finite numbers, or
+/// the input is kept finite; every state this FMU serializes can be deserialized.
+#[test]
+fn input_derivatives_never_drive_an_input_to_infinity() {
+    let fmu = Fmu::new();
+    fmu.ok(fmu.setup());
+    fmu.ok(unsafe { fmi::fmi2EnterInitializationMode(fmu.c) });
+    assert_eq!(fmu.set(&[vr::BRAKE_NORMAL_FORCE], &[-1e308]), WARNING);
+    fmu.ok(unsafe { fmi::fmi2ExitInitializationMode(fmu.c) });
+    let s = unsafe {
+        fmi::fmi2SetRealInputDerivatives(
+            fmu.c,
+            [vr::BRAKE_NORMAL_FORCE].as_ptr(),
+            1,
+            [1].as_ptr(),
+            [-1e308].as_ptr(),
+        )
+    };
+    if s != OK || fmu.step(0.0, 1.0) != OK {
+        return; // refused: fine
+    }
+    let force = fmu.get(&[vr::BRAKE_NORMAL_FORCE])[0];
+    let bytes = fmu.serialized();
+    let mut copy = null_mut();
+    let restored = unsafe {
+        fmi::fmi2DeSerializeFMUstate(
+            fmu.c,
+            bytes.as_ptr() as *const c_char,
+            bytes.len(),
+            &mut copy,
+        )
+    };
+    assert!(
+        force.is_finite() && restored == OK,
+        "after a step fmi2OK: brakeNormalForce = {force}; own state deserialized: {restored} \
+         ({:?})",
+        fmu.messages().last().map(|m| &m.text)
+    );
+}
+
+/// Offset of the phase byte in the state format (header 12, GUID length u16, GUID).
+fn phase_offset() -> usize {
+    12 + 2 + md::GUID.len()
+}
+
+fn fix_crc(bytes: &mut [u8]) {
+    let n = bytes.len() - 4;
+    let mut crc = !0u32;
+    for &b in &bytes[..n] {
+        crc ^= b as u32;
+        for _ in 0..8 {
+            crc = (crc >> 1) ^ (0xEDB8_8320 & (crc & 1).wrapping_neg());
+        }
+    }
+    bytes[n..].copy_from_slice(&(!crc).to_le_bytes());
+}
+
+/// Robustness of the state format: fmi2DeSerializeFMUstate checks magic, version, length, CRC
+/// and every field's range; bytes with a valid checksum whose fields do not fit together were
+/// accepted:
+/// - Regression (found by the random driver, fixed in 881ddc2): phase StepInProgress or Fatal
+///   (fmi2GetFMUstate never saves these): after fmi2SetFMUstate the instance refused
+///   fmi2Reset, fmi2FreeFMUstate and fmi2SetFMUstate ("not allowed in phase StepInProgress")
+///   and its states could no longer be freed;
+/// - Regression (same): phase StepComplete without a motion: fmi2DoStep then returned
+///   fmi2Fatal ("stepping without an integrator");
+/// - BUG (found by the fmu_state_bytes fuzz target after 881ddc2): a switch count of u64::MAX:
+///   the next switch overflows `self.motion.transitions += 1` in `Integrator::switch`
+///   (src/solver/mod.rs), a panic where overflow checks are on (debug builds, cargo fuzz):
+///   fmi2Fatal "fmi2DoStep: internal error: attempt to add with overflow". Release builds wrap
+///   to 0.
+///
+/// Expected: such bytes are refused with fmi2Error like any other malformed state (or the count
+/// saturates).
+#[test]
+fn deserialize_refuses_states_the_fmu_never_saves() {
+    let fmu = Fmu::new();
+    fmu.ok(fmu.setup());
+    let instantiated = fmu.serialized(); // phase Instantiated, no motion
+    let running = Fmu::running([1000.0, 76.8, 0.0]);
+    let stepping = running.serialized(); // phase StepComplete, motion
+    let at = phase_offset();
+    assert_eq!((instantiated[at], stepping[at]), (0, 2), "phase codes");
+    // A slipping state (below the slip line: switches within milliseconds) whose switch count
+    // is u64::MAX: the count is the u64 before the lifted-pads flag and the CRC.
+    let groaning = Fmu::running([0.99 * slip_line(), 76.8, 0.0]).serialized();
+    let count = groaning.len() - 4 - 1 - 8;
+    let mut problems = Vec::new();
+    for (what, base, offset, value) in [
+        ("StepInProgress", &stepping, at, &[3u8][..]),
+        ("Fatal", &stepping, at, &[8]),
+        ("StepComplete without motion", &instantiated, at, &[2]),
+        ("u64::MAX switches", &groaning, count, &[0xff; 8]),
+    ] {
+        let mut bytes = base.clone();
+        bytes[offset..offset + value.len()].copy_from_slice(value);
+        fix_crc(&mut bytes);
+        let target = Fmu::new();
+        let mut s = null_mut();
+        let status = unsafe {
+            fmi::fmi2DeSerializeFMUstate(
+                target.c,
+                bytes.as_ptr() as *const c_char,
+                bytes.len(),
+                &mut s,
+            )
+        };
+        if status == OK {
+            let restored = unsafe { fmi::fmi2SetFMUstate(target.c, s) };
+            let mut step = OK;
+            for k in 0..200 {
+                step = target.step(k as f64 * 1e-4, 1e-4);
+                if step != OK {
+                    break;
+                }
+            }
+            if step == OK && restored == OK {
+                continue; // accepted, and harmless here (a release build wraps the count)
+            }
+            let free = unsafe { fmi::fmi2FreeFMUstate(target.c, &mut s) };
+            problems.push(format!(
+                "{what}: accepted; fmi2SetFMUstate -> {restored}, fmi2DoStep -> {step}, \
+                 fmi2FreeFMUstate -> {free} ({:?})",
+                target.messages().last().map(|m| &m.text)
+            ));
+        }
+    }
+    assert!(problems.is_empty(), "{problems:#?}");
+}
+
+/// Regression (fixed in 881ddc2; FMI 2.0.2 section 2.1.5): fmi2FreeInstance "frees all the
+/// allocated memory and other resources that have been allocated by the functions of the FMU
+/// interface". FMU states that the importer did not free with fmi2FreeFMUstate outlived the
+/// instance: each was leaked (2808 bytes for three).
+#[test]
+fn free_instance_frees_the_fmu_states_left_over() {
+    let cycle = |states: usize| {
+        retained_by(|| {
+            let fmu = Fmu::running([1000.0, 76.8, 0.0]);
+            for _ in 0..states {
+                let mut s = null_mut();
+                unsafe { fmu.ok(fmi::fmi2GetFMUstate(fmu.c, &mut s)) };
+            }
+            drop(fmu);
+        })
+    };
+    cycle(1); // warm-up (first-use allocations of the process)
+    let without = cycle(0);
+    let with = cycle(3);
+    assert_eq!(
+        without, 0,
+        "an instantiate/free cycle retains {without} bytes"
+    );
+    assert_eq!(
+        with, 0,
+        "fmi2FreeInstance with 3 FMU states left leaves {with} bytes allocated"
+    );
+}
+
+#[test]
+fn discard_is_explained() {
+    // Status kinds without an answer give fmi2Discard with a message (not a silent code).
+    let fmu = Fmu::running([1000.0, 76.8, 0.0]);
+    let s = unsafe { fmi::fmi2GetStatus(fmu.c, 0, &mut 0) };
+    assert_eq!(s, DISCARD);
+    let m = fmu.take_messages();
+    assert!(
+        m.iter()
+            .any(|m| m.status == DISCARD && m.category == "logStatusWarning"),
+        "{m:?}"
+    );
+    let mut terminated = -1;
+    fmu.ok(unsafe { fmi::fmi2GetBooleanStatus(fmu.c, 3, &mut terminated) });
+    assert_eq!(terminated, 0);
+    let mut time = f64::NAN;
+    fmu.ok(fmu.step(0.0, 1e-4));
+    fmu.ok(unsafe { fmi::fmi2GetRealStatus(fmu.c, 2, &mut time) });
+    assert_eq!(time, 1e-4);
+}
