@@ -640,6 +640,13 @@ impl Instance {
                     );
                 }
             };
+            if !value.is_finite() {
+                let name = md::variable(vr).map_or("?", |v| v.name);
+                return self.refuse(
+                    CALL,
+                    &format!("d/dt {name} is not finite for the current inputs (loads near the overflow limit)"),
+                );
+            }
         }
         Status::Ok
     }

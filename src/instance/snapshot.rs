@@ -249,6 +249,10 @@ impl Snapshot {
         if !finite {
             return Err(SnapshotError::Malformed("non-finite value"));
         }
+        // The clock counts steps exactly only up to 2^53, and its time must be a number.
+        if clock.2 > 1 << 53 || !(clock.0 + clock.2 as f64 * clock.1).is_finite() {
+            return Err(SnapshotError::Malformed("clock out of range"));
+        }
         Ok(Snapshot {
             phase,
             start_time,
