@@ -297,6 +297,34 @@ fn generate(d: &Description) -> String {
     }
     writeln!(w, "}}").unwrap();
 
+    // Value references by role, in XML order, for code that walks a whole group.
+    writeln!(
+        w,
+        "/// Value references by role, in XML order.\npub mod group {{"
+    )
+    .unwrap();
+    for (constant, causality, kind) in [
+        ("INPUTS", "input", Some(Kind::Real)),
+        ("PARAMETERS", "parameter", Some(Kind::Real)),
+        ("REAL_OUTPUTS", "output", Some(Kind::Real)),
+        ("OUTPUTS", "output", None),
+    ] {
+        let vrs: Vec<String> = d
+            .variables
+            .iter()
+            .filter(|v| v.causality == causality && kind.is_none_or(|k| v.kind == k))
+            .map(|v| format!("super::vr::{}", snake_case(&v.name).to_ascii_uppercase()))
+            .collect();
+        writeln!(
+            w,
+            "    pub const {constant}: [u32; {}] = [{}];",
+            vrs.len(),
+            vrs.join(", ")
+        )
+        .unwrap();
+    }
+    writeln!(w, "}}").unwrap();
+
     writeln!(w, "pub static VARIABLES: &[VariableInfo] = &[").unwrap();
     for v in &d.variables {
         let kind = format!("{:?}", v.kind);

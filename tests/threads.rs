@@ -10,23 +10,7 @@ use brakegroan::physics::{self, Parameters};
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 use std::sync::{Arc, Barrier, Mutex};
 
-const INPUTS: [u32; 3] = [vr::BRAKE_NORMAL_FORCE, vr::DRIVE_TORQUE, vr::SLOPE_TORQUE];
-const OUTPUTS: [u32; 14] = [
-    vr::SLIP_VELOCITY,
-    vr::DRIVE_ANGLE,
-    vr::ROTOR_ANGLE,
-    vr::BRAKE_ANGLE,
-    vr::TIRE_ANGLE,
-    vr::DRIVE_SPEED,
-    vr::ROTOR_SPEED,
-    vr::BRAKE_SPEED,
-    vr::TIRE_SPEED,
-    vr::DRIVE_ACCELERATION,
-    vr::ROTOR_ACCELERATION,
-    vr::BRAKE_ACCELERATION,
-    vr::TIRE_ACCELERATION,
-    vr::BRAKE_TORQUE,
-];
+use md::group::{INPUTS, REAL_OUTPUTS as OUTPUTS};
 
 /// One run: vehicle, step, duration, and whether the brake force is given as a slope
 /// (fmi2SetRealInputDerivatives) instead of held values.
