@@ -23,8 +23,8 @@
 //!   of a real state are refused and leave `*FMUstate` alone;
 //! - equal seeds give equal traces (no dependence on uninitialised memory or addresses).
 //!
-//! Known open findings are counted instead of failed, on "tainted" instances only (see
-//! `Slot::tainted` and `deserialize_bytes`); each has a failing test in abi_robustness.rs.
+//! A known open finding is kept out (see `deserialize_bytes`); it has a failing test in
+//! abi_robustness.rs.
 //!
 //! CI runs a bounded set of seeds (a few seconds in debug). For long runs:
 //! `BRAKEGROAN_ABI_RANDOM_SECONDS=600 cargo test --release --test abi_random -- --nocapture`
@@ -256,6 +256,8 @@ pub struct Decoded {
     pub has_motion: u8,
     /// Stick <-> slip transitions so far.
     pub transitions: u64,
+    /// Steps of the clock's current step size.
+    pub clock_steps: u64,
 }
 
 pub fn decode(bytes: &[u8]) -> Option<Decoded> {
@@ -263,6 +265,8 @@ pub fn decode(bytes: &[u8]) -> Option<Decoded> {
     let guid = u16::from_le_bytes(bytes.get(at..at + 2)?.try_into().ok()?) as usize;
     at += 2 + guid;
     let phase = *bytes.get(at)?;
+    let c = at + 1 + 8 + 9 + 16;
+    let clock_steps = u64::from_le_bytes(bytes.get(c..c + 8)?.try_into().ok()?);
     at += 1 + 8 + 9 + 24;
     let n = u16::from_le_bytes(bytes.get(at..at + 2)?.try_into().ok()?) as usize;
     at += 2;
@@ -290,6 +294,7 @@ pub fn decode(bytes: &[u8]) -> Option<Decoded> {
         reals,
         has_motion,
         transitions,
+        clock_steps,
     })
 }
 
@@ -473,17 +478,8 @@ pub struct Slot {
     pub name: String,
     pub has_logger: bool,
     pub states: Vec<*mut c_void>,
-    /// Tainted states: from bytes mutated with a recomputed checksum, or saved from a tainted
-    /// instance.
-    pub tainted_states: std::collections::HashSet<usize>,
-    /// The instance runs from a tainted state, or was given an input (or input derivative)
-    /// beyond 1e300 in magnitude: set by fmi2SetFMUstate and such sets, cleared by fmi2Reset.
-    /// Near-overflow inputs leave the state near overflow, and the outputs computed from it can
-    /// overflow later (the known finding
-    /// abi_robustness::near_overflow_start_loads_never_read_as_nan).
-    pub tainted: bool,
-    /// The instance returned fmi2Fatal (only when tainted, else the check fails).
-    pub fatal: bool,
+    /// States whose bytes were mutated with the checksum recomputed (by address).
+    pub crafted_states: std::collections::HashSet<usize>,
     /// Messages already checked.
     pub seen: usize,
 }
@@ -497,12 +493,9 @@ pub struct Stats {
     pub steps_refused: u64,
     pub steps_skipped: u64,
     pub deserialized_ok: u64,
-    /// Calls on a tainted instance (see `Slot::tainted`) that returned fmi2Fatal, or read a
-    /// non-finite value: counted and reported, not failed.
-    pub tainted_fatal: u64,
-    pub tainted_nonfinite: u64,
-    /// A tainted state's own serialization refused on deserialization.
-    pub tainted_own_state_refused: u64,
+    /// Non-finite fmi2GetRealOutputDerivatives values with fmi2OK (a known finding).
+    pub nonfinite_output_derivatives: u64,
+    /// Restores of states whose bytes were mutated with the checksum recomputed.
     pub crafted_restores: u64,
     /// Deserialized states that hit a known finding, dropped unused (see `deserialize`).
     pub deserialized_known: u64,
@@ -570,10 +563,6 @@ impl Driver {
         if !slot.c.is_null() {
             for mut s in slot.states.drain(..) {
                 let status = unsafe { fmi::fmi2FreeFMUstate(slot.c, &mut s) };
-                if slot.fatal {
-                    // Refused after fmi2Fatal (nothing but fmi2FreeInstance is allowed).
-                    continue;
-                }
                 assert_eq!(
                     status,
                     OK,
@@ -684,9 +673,7 @@ impl Driver {
             name: name.to_string_lossy().into_owned(),
             has_logger: callbacks_kind == 0,
             states: Vec::new(),
-            tainted_states: Default::default(),
-            tainted: false,
-            fatal: false,
+            crafted_states: Default::default(),
             seen: 0,
         };
         // Keep at most three instances.
@@ -721,19 +708,11 @@ impl Driver {
         let slot = &mut self.slots[i];
         let messages = slot.log.0.lock().unwrap();
         let new = &messages[slot.seen..];
-        if status == FATAL && slot.tainted {
-            self.stats.tainted_fatal += 1;
-            slot.fatal = true;
-            if tracing() || std::env::var_os("BRAKEGROAN_ABI_RANDOM_VERBOSE").is_some() {
-                println!("note: {name} -> fmi2Fatal on a tainted instance: {new:?}");
-            }
-        } else {
-            assert!(
-                status != FATAL,
-                "{name} returned fmi2Fatal; messages: {new:#?}; context: {}",
-                self.context
-            );
-        }
+        assert!(
+            status != FATAL,
+            "{name} returned fmi2Fatal; messages: {new:#?}; context: {}",
+            self.context
+        );
         if status != OK && slot.has_logger {
             assert!(
                 new.iter().any(|m| m.status >= WARNING),
@@ -825,9 +804,6 @@ impl Driver {
                 9 => {
                     let status = fmi::fmi2Reset(c);
                     self.check(i, "fmi2Reset", status, t0);
-                    if status == OK {
-                        self.slots[i].tainted = false;
-                    }
                 }
                 10..=12 => self.set_real(e, i),
                 13 | 14 => self.get_real(e, i),
@@ -955,9 +931,6 @@ impl Driver {
             _ => (vrs.as_ptr(), values.as_ptr()),
         };
         let status = unsafe { fmi::fmi2SetReal(c, pv, n, pval) };
-        if status < ERROR && values.iter().any(|v| v.abs() > 1e300) {
-            self.slots[i].tainted = true;
-        }
         if tracing() {
             eprintln!("[{i}] fmi2SetReal({vrs:?}, {values:?}) -> {status}");
         }
@@ -1024,9 +997,7 @@ impl Driver {
         };
         if status == OK {
             for (vr, v) in vrs.iter().zip(&values) {
-                if !v.is_finite() && self.slots[i].tainted {
-                    self.stats.tainted_nonfinite += 1;
-                } else if !v.is_finite() {
+                if !v.is_finite() {
                     let known: Vec<u32> = INPUTS.iter().chain(&PARAMETERS).copied().collect();
                     panic!(
                         "fmi2GetReal: vr {vr} = {v}; inputs and parameters {known:?} = {:?}; \
@@ -1080,9 +1051,7 @@ impl Driver {
             if status == OK {
                 self.stats.steps_ok += 1;
                 let outputs = self.read(c, &REAL_OUTPUTS).expect("outputs after a step");
-                if outputs.iter().any(|v| !v.is_finite()) && self.slots[i].tainted {
-                    self.stats.tainted_nonfinite += 1;
-                } else if outputs.iter().any(|v| !v.is_finite()) {
+                if outputs.iter().any(|v| !v.is_finite()) {
                     let known: Vec<u32> = INPUTS.iter().chain(&PARAMETERS).copied().collect();
                     let values = self.read(c, &known);
                     panic!(
@@ -1168,12 +1137,7 @@ impl Driver {
         let status = unsafe { fmi::fmi2GetFMUstate(c, &mut s) };
         self.check(i, "fmi2GetFMUstate", status, t0);
         if status == OK {
-            let slot = &mut self.slots[i];
-            if slot.tainted {
-                slot.tainted_states.insert(s as usize);
-            } else {
-                slot.tainted_states.remove(&(s as usize));
-            }
+            self.slots[i].crafted_states.remove(&(s as usize));
         }
         if reuse {
             assert_eq!(s, before, "fmi2GetFMUstate must reuse the state passed in");
@@ -1181,7 +1145,7 @@ impl Driver {
             assert!(!s.is_null());
             if self.slots[i].states.len() >= 4 {
                 let mut old = self.slots[i].states.remove(0);
-                self.slots[i].tainted_states.remove(&(old as usize));
+                self.slots[i].crafted_states.remove(&(old as usize));
                 let status = unsafe { fmi::fmi2FreeFMUstate(c, &mut old) };
                 assert_eq!(status, OK);
                 assert!(old.is_null(), "fmi2FreeFMUstate sets *FMUstate to NULL");
@@ -1203,11 +1167,10 @@ impl Driver {
             _ => states[e.below(states.len())],
         };
         let t0 = Instant::now();
-        let crafted = self.slots[i].tainted_states.contains(&(s as usize));
+        let crafted = self.slots[i].crafted_states.contains(&(s as usize));
         let status = unsafe { fmi::fmi2SetFMUstate(c, s) };
         self.check(i, "fmi2SetFMUstate", status, t0);
         if status == OK {
-            self.slots[i].tainted = crafted;
             self.stats.crafted_restores += crafted as u64;
         }
     }
@@ -1237,7 +1200,7 @@ impl Driver {
                 if status == OK {
                     assert!(s.is_null(), "fmi2FreeFMUstate sets *FMUstate to NULL");
                     self.slots[i].states.remove(k);
-                    self.slots[i].tainted_states.remove(&(s_before as usize));
+                    self.slots[i].crafted_states.remove(&(s_before as usize));
                 }
                 self.check(i, "fmi2FreeFMUstate", status, t0);
             }
@@ -1256,7 +1219,7 @@ impl Driver {
             return;
         }
         let s = states[e.below(states.len())];
-        let crafted = self.slots[i].tainted_states.contains(&(s as usize));
+        let crafted = self.slots[i].crafted_states.contains(&(s as usize));
         let mut size = 0usize;
         let t0 = Instant::now();
         let null_size = e.chance(12);
@@ -1312,12 +1275,6 @@ impl Driver {
             fmi::fmi2DeSerializeFMUstate(c, buffer.as_ptr() as *const c_char, size, &mut copy)
         };
         self.check(i, "fmi2DeSerializeFMUstate", status, t0);
-        if status != OK && crafted {
-            // Known finding (abi_robustness::input_derivatives_never_drive_an_input_to_infinity):
-            // an input driven to +-inf by its derivative is saved, and its bytes are refused.
-            self.stats.tainted_own_state_refused += 1;
-            return;
-        }
         assert_eq!(
             status,
             OK,
@@ -1445,12 +1402,14 @@ impl Driver {
         }
         // Known finding, kept out of the rest (its test:
         // abi_robustness::deserialize_refuses_states_the_fmu_never_saves): a checksum-valid
-        // state with a switch count near u64::MAX is accepted, and the next switch overflows
-        // the count (a panic, so fmi2Fatal, where overflow checks are on: debug and fuzz
-        // builds). Mutated states can hold one; they are dropped here. (Extreme parameters,
+        // state with a switch count or a clock step count near u64::MAX is accepted, and the
+        // next switch or step overflows the count (a panic, so fmi2Fatal, where overflow
+        // checks are on: debug and fuzz builds). Mutated states can hold one; they are dropped
+        // here. (Extreme parameters,
         // impossible phases and phases without a motion were guarded here too until they were
         // fixed in 881ddc2; they are exercised again.)
-        let known = decode(&bytes).is_some_and(|d| d.transitions > u64::MAX / 2);
+        let known = decode(&bytes)
+            .is_some_and(|d| d.transitions > u64::MAX / 2 || d.clock_steps > u64::MAX / 2);
         if known {
             self.stats.deserialized_known += 1;
             let status = unsafe { fmi::fmi2FreeFMUstate(c, &mut s) };
@@ -1458,14 +1417,14 @@ impl Driver {
             if reuse {
                 let slot = &mut self.slots[i];
                 slot.states.retain(|&p| p != before);
-                slot.tainted_states.remove(&(before as usize));
+                slot.crafted_states.remove(&(before as usize));
             }
             return;
         }
         if crc_fixed {
-            self.slots[i].tainted_states.insert(s as usize);
+            self.slots[i].crafted_states.insert(s as usize);
         } else {
-            self.slots[i].tainted_states.remove(&(s as usize));
+            self.slots[i].crafted_states.remove(&(s as usize));
         }
         if reuse {
             assert_eq!(
@@ -1481,7 +1440,6 @@ impl Driver {
             let status = unsafe { fmi::fmi2SetFMUstate(c, s) };
             self.check(i, "fmi2SetFMUstate", status, t0);
             if status == OK {
-                self.slots[i].tainted = crc_fixed;
                 self.stats.crafted_restores += crc_fixed as u64;
                 self.do_step(e, i);
                 self.get_real(e, i);
@@ -1511,9 +1469,6 @@ impl Driver {
         };
         let t0 = Instant::now();
         let status = unsafe { fmi::fmi2SetRealInputDerivatives(c, &v, n, order_ptr, &value) };
-        if status < ERROR && value.abs() > 1e300 {
-            self.slots[i].tainted = true;
-        }
         self.check(i, "fmi2SetRealInputDerivatives", status, t0);
     }
 
@@ -1528,8 +1483,10 @@ impl Driver {
         let mut value = f64::NAN;
         let t0 = Instant::now();
         let status = unsafe { fmi::fmi2GetRealOutputDerivatives(c, &v, 1, &order, &mut value) };
-        if status == OK && !value.is_finite() && self.slots[i].tainted {
-            self.stats.tainted_nonfinite += 1;
+        if status == OK && !value.is_finite() {
+            // Known finding (abi_robustness::output_derivatives_never_return_nan): with loads
+            // near f64::MAX the output derivatives overflow and are handed out with fmi2OK.
+            self.stats.nonfinite_output_derivatives += 1;
         } else if status == OK {
             let known: Vec<u32> = INPUTS.iter().chain(&PARAMETERS).copied().collect();
             assert!(
@@ -1599,9 +1556,7 @@ impl Driver {
             name: "state".into(),
             has_logger: true,
             states: Vec::new(),
-            tainted_states: Default::default(),
-            tainted: false,
-            fatal: false,
+            crafted_states: Default::default(),
             seen: 0,
         });
         let line = physics::slip_line(&md::start_parameters(), 76.8, 0.0);
@@ -1745,10 +1700,8 @@ mod tests {
             total.deserialized_ok += s.deserialized_ok;
             total.deserialized_refused += s.deserialized_refused;
             total.crafted_restores += s.crafted_restores;
+            total.nonfinite_output_derivatives += s.nonfinite_output_derivatives;
             total.deserialized_known += s.deserialized_known;
-            total.tainted_fatal += s.tainted_fatal;
-            total.tainted_nonfinite += s.tainted_nonfinite;
-            total.tainted_own_state_refused += s.tainted_own_state_refused;
             total.instances += s.instances;
             if s.slowest_call > total.slowest_call {
                 total.slowest_call = s.slowest_call;
@@ -1759,9 +1712,8 @@ mod tests {
         println!(
             "abi_random: seeds {first}..{seed} ({} sequences of <= {CALLS_PER_SEED} calls) in {:.1} s: \
              {} calls ({} OK), {} instances, {} steps OK, {} steps refused, {} skipped, \
-             {} states deserialized ({} dropped as known findings), {} refused; {} restores of checksum-fixed mutated states, \
-             after which (or after inputs near f64::MAX) {} fmi2Fatal, {} non-finite reads and {} \
-             own states refused; slowest call {:?} ({})",
+             {} states deserialized ({} dropped as known findings), {} refused; {} restores of checksum-fixed mutated states; \
+             {} non-finite output derivatives (known finding); slowest call {:?} ({})",
             seed - first,
             started.elapsed().as_secs_f64(),
             total.calls,
@@ -1774,9 +1726,7 @@ mod tests {
             total.deserialized_known,
             total.deserialized_refused,
             total.crafted_restores,
-            total.tainted_fatal,
-            total.tainted_nonfinite,
-            total.tainted_own_state_refused,
+            total.nonfinite_output_derivatives,
             total.slowest_call,
             total.slowest_call_name,
         );

@@ -1502,6 +1502,20 @@ fn tiny_or_huge_parameters_do_not_hang() {
 }
 
 impl Fmu {
+    /// Instantiated, set up, `loads` set in initialization mode; returns the status of
+    /// fmi2SetReal or, if that was OK, of fmi2ExitInitializationMode.
+    fn running_with_loads(loads: [f64; 3]) -> (c_int, Fmu) {
+        let fmu = Fmu::new();
+        fmu.ok(fmu.setup());
+        fmu.ok(unsafe { fmi::fmi2EnterInitializationMode(fmu.c) });
+        let s = fmu.set(&INPUTS, &loads);
+        if s != OK {
+            return (s, fmu);
+        }
+        let s = unsafe { fmi::fmi2ExitInitializationMode(fmu.c) };
+        (s, fmu)
+    }
+
     /// Like `running_with`, but returns ExitInitializationMode's status instead of asserting.
     fn running_with_status(parameters: &[(u32, f64)]) -> (c_int, Fmu) {
         let fmu = Fmu::new();
@@ -1642,6 +1656,46 @@ fn input_derivatives_never_drive_an_input_to_infinity() {
     );
 }
 
+/// BUG (found by the random driver after 69d5809): fmi2GetReal now refuses a non-finite value,
+/// but fmi2GetRealOutputDerivatives does not. With slopeTorque = f64::MAX (finite) set in
+/// initialization mode, fmi2ExitInitializationMode returns fmi2OK (the static equilibrium is
+/// finite) and fmi2GetRealOutputDerivatives(order 1) returns fmi2OK with +-inf for
+/// slipVelocity, rotorSpeed, brakeSpeed and NaN for the four accelerations. Expected: fmi2Error
+/// naming the output, as fmi2GetReal does (or the loads refused earlier).
+#[test]
+fn output_derivatives_never_return_nan() {
+    let loads = [1_081.666_666_666_666_7, 76.8, f64::MAX];
+    let mut bad = Vec::new();
+    for set_in_initialization in [true, false] {
+        let fmu = if set_in_initialization {
+            let (s, fmu) = Fmu::running_with_loads(loads);
+            if s != OK {
+                continue; // refused: fine
+            }
+            fmu
+        } else {
+            let fmu = Fmu::running([1_081.666_666_666_666_7, 76.8, 0.0]);
+            if fmu.set(&INPUTS, &loads) != OK {
+                continue;
+            }
+            fmu
+        };
+        for vr in OUTPUTS {
+            let mut d = 0.0;
+            let s =
+                unsafe { fmi::fmi2GetRealOutputDerivatives(fmu.c, &vr, 1, [1].as_ptr(), &mut d) };
+            if s == OK && !d.is_finite() {
+                bad.push((set_in_initialization, vr, d));
+            }
+        }
+    }
+    assert!(
+        bad.is_empty(),
+        "slopeTorque = f64::MAX: fmi2GetRealOutputDerivatives returned fmi2OK with \
+         (set in initialization mode, vr, d/dt) = {bad:?}"
+    );
+}
+
 /// Offset of the phase byte in the state format (header 12, GUID length u16, GUID).
 fn phase_offset() -> usize {
     12 + 2 + md::GUID.len()
@@ -1673,9 +1727,13 @@ fn fix_crc(bytes: &mut [u8]) {
 ///   (src/solver/mod.rs), a panic where overflow checks are on (debug builds, cargo fuzz):
 ///   fmi2Fatal "fmi2DoStep: internal error: attempt to add with overflow". Release builds wrap
 ///   to 0.
+/// - BUG (found by the fmu_state_bytes fuzz target after 1cbc853): a clock step count of
+///   u64::MAX: the next step overflows `self.steps += 1` in `Clock::advance`
+///   (src/instance/mod.rs), the same fmi2Fatal in debug builds; release builds wrap, and the
+///   clock jumps back to its base time.
 ///
-/// Expected: such bytes are refused with fmi2Error like any other malformed state (or the count
-/// saturates).
+/// Expected: such bytes are refused with fmi2Error like any other malformed state (or the
+/// counts saturate).
 #[test]
 fn deserialize_refuses_states_the_fmu_never_saves() {
     let fmu = Fmu::new();
@@ -1689,12 +1747,21 @@ fn deserialize_refuses_states_the_fmu_never_saves() {
     // is u64::MAX: the count is the u64 before the lifted-pads flag and the CRC.
     let groaning = Fmu::running([0.99 * slip_line(), 76.8, 0.0]).serialized();
     let count = groaning.len() - 4 - 1 - 8;
+    // A state after steps of 1e-4 s whose clock has counted u64::MAX of them: the count is the
+    // u64 after phase, start time, stop time and the clock's base and step.
+    let stepped = Fmu::running([1000.0, 76.8, 0.0]);
+    for k in 0..10 {
+        stepped.ok(stepped.step(k as f64 * 1e-4, 1e-4));
+    }
+    let stepped = stepped.serialized();
+    let steps = at + 1 + 8 + 9 + 16;
     let mut problems = Vec::new();
     for (what, base, offset, value) in [
         ("StepInProgress", &stepping, at, &[3u8][..]),
         ("Fatal", &stepping, at, &[8]),
         ("StepComplete without motion", &instantiated, at, &[2]),
         ("u64::MAX switches", &groaning, count, &[0xff; 8]),
+        ("u64::MAX clock steps", &stepped, steps, &[0xff; 8]),
     ] {
         let mut bytes = base.clone();
         bytes[offset..offset + value.len()].copy_from_slice(value);
@@ -1711,9 +1778,12 @@ fn deserialize_refuses_states_the_fmu_never_saves() {
         };
         if status == OK {
             let restored = unsafe { fmi::fmi2SetFMUstate(target.c, s) };
+            // Step from the restored time (fmi2LastSuccessfulTime; 0 where not available).
+            let mut now = 0.0;
+            unsafe { fmi::fmi2GetRealStatus(target.c, 2, &mut now) };
             let mut step = OK;
             for k in 0..200 {
-                step = target.step(k as f64 * 1e-4, 1e-4);
+                step = target.step(now + k as f64 * 1e-4, 1e-4);
                 if step != OK {
                     break;
                 }
