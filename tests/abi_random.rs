@@ -23,8 +23,8 @@
 //!   of a real state are refused and leave `*FMUstate` alone;
 //! - equal seeds give equal traces (no dependence on uninitialised memory or addresses).
 //!
-//! A known open finding is kept out (see `deserialize_bytes`); it has a failing test in
-//! abi_robustness.rs.
+//! Every finding of this driver has its reproducer in abi_robustness.rs ("Findings"); none is
+//! kept out of the checks any more.
 //!
 //! CI runs a bounded set of seeds (a few seconds in debug). For long runs:
 //! `BRAKEGROAN_ABI_RANDOM_SECONDS=600 cargo test --release --test abi_random -- --nocapture`
@@ -493,12 +493,8 @@ pub struct Stats {
     pub steps_refused: u64,
     pub steps_skipped: u64,
     pub deserialized_ok: u64,
-    /// Non-finite fmi2GetRealOutputDerivatives values with fmi2OK (a known finding).
-    pub nonfinite_output_derivatives: u64,
     /// Restores of states whose bytes were mutated with the checksum recomputed.
     pub crafted_restores: u64,
-    /// Deserialized states that hit a known finding, dropped unused (see `deserialize`).
-    pub deserialized_known: u64,
     pub deserialized_refused: u64,
     pub instances: u64,
     pub slowest_call: Duration,
@@ -1400,27 +1396,6 @@ impl Driver {
                 decode(&bytes)
             );
         }
-        // Known finding, kept out of the rest (its test:
-        // abi_robustness::deserialize_refuses_states_the_fmu_never_saves): a checksum-valid
-        // state with a switch count or a clock step count near u64::MAX is accepted, and the
-        // next switch or step overflows the count (a panic, so fmi2Fatal, where overflow
-        // checks are on: debug and fuzz builds). Mutated states can hold one; they are dropped
-        // here. (Extreme parameters,
-        // impossible phases and phases without a motion were guarded here too until they were
-        // fixed in 881ddc2; they are exercised again.)
-        let known = decode(&bytes)
-            .is_some_and(|d| d.transitions > u64::MAX / 2 || d.clock_steps > u64::MAX / 2);
-        if known {
-            self.stats.deserialized_known += 1;
-            let status = unsafe { fmi::fmi2FreeFMUstate(c, &mut s) };
-            assert_eq!(status, OK);
-            if reuse {
-                let slot = &mut self.slots[i];
-                slot.states.retain(|&p| p != before);
-                slot.crafted_states.remove(&(before as usize));
-            }
-            return;
-        }
         if crc_fixed {
             self.slots[i].crafted_states.insert(s as usize);
         } else {
@@ -1483,11 +1458,7 @@ impl Driver {
         let mut value = f64::NAN;
         let t0 = Instant::now();
         let status = unsafe { fmi::fmi2GetRealOutputDerivatives(c, &v, 1, &order, &mut value) };
-        if status == OK && !value.is_finite() {
-            // Known finding (abi_robustness::output_derivatives_never_return_nan): with loads
-            // near f64::MAX the output derivatives overflow and are handed out with fmi2OK.
-            self.stats.nonfinite_output_derivatives += 1;
-        } else if status == OK {
+        if status == OK {
             let known: Vec<u32> = INPUTS.iter().chain(&PARAMETERS).copied().collect();
             assert!(
                 value.is_finite(),
@@ -1700,8 +1671,6 @@ mod tests {
             total.deserialized_ok += s.deserialized_ok;
             total.deserialized_refused += s.deserialized_refused;
             total.crafted_restores += s.crafted_restores;
-            total.nonfinite_output_derivatives += s.nonfinite_output_derivatives;
-            total.deserialized_known += s.deserialized_known;
             total.instances += s.instances;
             if s.slowest_call > total.slowest_call {
                 total.slowest_call = s.slowest_call;
@@ -1712,8 +1681,8 @@ mod tests {
         println!(
             "abi_random: seeds {first}..{seed} ({} sequences of <= {CALLS_PER_SEED} calls) in {:.1} s: \
              {} calls ({} OK), {} instances, {} steps OK, {} steps refused, {} skipped, \
-             {} states deserialized ({} dropped as known findings), {} refused; {} restores of checksum-fixed mutated states; \
-             {} non-finite output derivatives (known finding); slowest call {:?} ({})",
+             {} states deserialized, {} refused; {} restores of checksum-fixed mutated states; \
+             slowest call {:?} ({})",
             seed - first,
             started.elapsed().as_secs_f64(),
             total.calls,
@@ -1723,10 +1692,8 @@ mod tests {
             total.steps_refused,
             total.steps_skipped,
             total.deserialized_ok,
-            total.deserialized_known,
             total.deserialized_refused,
             total.crafted_restores,
-            total.nonfinite_output_derivatives,
             total.slowest_call,
             total.slowest_call_name,
         );
