@@ -301,7 +301,6 @@ pub fn decode(bytes: &[u8]) -> Option<Decoded> {
 // ------------------------------------------------------------------------------------------
 // Value pools.
 
-pub const INPUTS: [u32; 3] = [vr::BRAKE_NORMAL_FORCE, vr::DRIVE_TORQUE, vr::SLOPE_TORQUE];
 pub const PARAMETERS: [u32; 15] = [
     vr::JD,
     vr::JR,
@@ -319,22 +318,7 @@ pub const PARAMETERS: [u32; 15] = [
     vr::MU_S,
     vr::MU_K,
 ];
-pub const REAL_OUTPUTS: [u32; 14] = [
-    vr::SLIP_VELOCITY,
-    vr::DRIVE_ANGLE,
-    vr::ROTOR_ANGLE,
-    vr::BRAKE_ANGLE,
-    vr::TIRE_ANGLE,
-    vr::DRIVE_SPEED,
-    vr::ROTOR_SPEED,
-    vr::BRAKE_SPEED,
-    vr::TIRE_SPEED,
-    vr::DRIVE_ACCELERATION,
-    vr::ROTOR_ACCELERATION,
-    vr::BRAKE_ACCELERATION,
-    vr::TIRE_ACCELERATION,
-    vr::BRAKE_TORQUE,
-];
+pub use md::group::{INPUTS, REAL_OUTPUTS};
 /// Value references that name nothing, or something of another type.
 pub const ODD_VRS: [u32; 8] = [
     0,

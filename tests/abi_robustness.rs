@@ -29,23 +29,7 @@ const DISCARD: c_int = 2;
 const ERROR: c_int = 3;
 const FATAL: c_int = 4;
 
-const INPUTS: [u32; 3] = [vr::BRAKE_NORMAL_FORCE, vr::DRIVE_TORQUE, vr::SLOPE_TORQUE];
-const OUTPUTS: [u32; 14] = [
-    vr::SLIP_VELOCITY,
-    vr::DRIVE_ANGLE,
-    vr::ROTOR_ANGLE,
-    vr::BRAKE_ANGLE,
-    vr::TIRE_ANGLE,
-    vr::DRIVE_SPEED,
-    vr::ROTOR_SPEED,
-    vr::BRAKE_SPEED,
-    vr::TIRE_SPEED,
-    vr::DRIVE_ACCELERATION,
-    vr::ROTOR_ACCELERATION,
-    vr::BRAKE_ACCELERATION,
-    vr::TIRE_ACCELERATION,
-    vr::BRAKE_TORQUE,
-];
+use md::group::{INPUTS, REAL_OUTPUTS as OUTPUTS};
 /// (value reference, name) of every parameter.
 const PARAMETERS: [(u32, &str); 15] = [
     (vr::JD, "Jd"),
