@@ -59,9 +59,18 @@ impl Kind {
         }
     }
 
-    /// Whether the element has inertia (and so can close a chain at its engine end).
+    /// Whether the element has inertia (and so can close a chain at its engine end, or sit
+    /// between two shafts as a node of its own).
     pub fn carries_inertia(&self) -> bool {
-        matches!(self, Kind::Inertia { .. } | Kind::Gear { .. })
+        match *self {
+            Kind::Inertia { inertia, .. } => inertia > 0.0,
+            Kind::Gear {
+                input_inertia,
+                output_inertia,
+                ..
+            } => input_inertia + output_inertia > 0.0,
+            _ => false,
+        }
     }
 }
 
@@ -291,16 +300,38 @@ fn element(index: usize, table: &Table) -> Result<Element, InputError> {
             stiffness: positive(&mut fields, "stiffness", STIFFNESS)?,
             damping: optional(&mut fields, "damping", DAMPING)?,
         },
-        Some("gear") => Kind::Gear {
-            ratio: {
-                let ratio = fields.number("ratio")?;
-                at_least(&fields, "ratio", ratio, false)?
-            },
-            input_inertia: optional(&mut fields, "input_inertia", INERTIA)?,
-            output_inertia: optional(&mut fields, "output_inertia", INERTIA)?,
-            input_drag: optional(&mut fields, "input_drag", DAMPING)?,
-            output_drag: optional(&mut fields, "output_drag", DAMPING)?,
-        },
+        Some("gear") => {
+            let ratio = fields.number("ratio")?;
+            let gear = Kind::Gear {
+                ratio: at_least(&fields, "ratio", ratio, false)?,
+                input_inertia: optional(&mut fields, "input_inertia", INERTIA)?,
+                output_inertia: optional(&mut fields, "output_inertia", INERTIA)?,
+                input_drag: optional(&mut fields, "input_drag", DAMPING)?,
+                output_drag: optional(&mut fields, "output_drag", DAMPING)?,
+            };
+            // A drag needs a body to act on: a massless side would leave it nowhere.
+            if let Kind::Gear {
+                input_inertia,
+                output_inertia,
+                input_drag,
+                output_drag,
+                ..
+            } = gear
+            {
+                for (side, inertia, drag) in [
+                    ("input", input_inertia, input_drag),
+                    ("output", output_inertia, output_drag),
+                ] {
+                    if drag > 0.0 && inertia == 0.0 {
+                        return fields.fail(
+                            &format!("{side}_drag"),
+                            format!("needs an {side}_inertia to act on"),
+                        );
+                    }
+                }
+            }
+            gear
+        }
         Some("differential") => {
             let share = fields.number("share")?;
             if !(share > 0.0 && share <= 1.0) {

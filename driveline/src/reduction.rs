@@ -208,13 +208,17 @@ pub fn reduce(d: &Driveline) -> Result<Reduction, InputError> {
             }
             _ => vec![],
         };
-        if !parts.is_empty()
+        // A massless gear between two shafts is no node: the shafts stay in series.
+        if e.kind.carries_inertia()
             && let Some(closed) = spring.take()
         {
             nodes.push(std::mem::take(&mut node));
             springs.push(closed);
         }
         for (what_inertia, what_drag, inertia, drag, n) in parts {
+            if inertia == 0.0 {
+                continue; // a massless gear side (its drag is refused on reading)
+            }
             let j = step(what_inertia, target, inertia, n, 0.0);
             let dg = if drag > 0.0 {
                 step(what_drag, Target::Dd, drag, n, 0.0)
@@ -222,11 +226,14 @@ pub fn reduce(d: &Driveline) -> Result<Reduction, InputError> {
                 0.0
             };
             node.add(&e.name, j, dg);
-            if let Some(source) = d.torque.as_ref().filter(|t| t.element == e.name)
-                && what_inertia != "output inertia"
-            {
-                td = step("torque", Target::Td, source.torque, n, 0.0);
-            }
+        }
+        // A torque on a gear acts on its input side.
+        if let Some(source) = d.torque.as_ref().filter(|t| t.element == e.name) {
+            let n = match e.kind {
+                Kind::Gear { ratio, .. } => n_out * ratio,
+                _ => n_out,
+            };
+            td = step("torque", Target::Td, source.torque, n, 0.0);
         }
     }
     let rotor_extra = match spring.take() {

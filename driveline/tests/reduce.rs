@@ -17,6 +17,21 @@ fn example(name: &str) -> Reduction {
     reduce(&parse(&text).unwrap()).unwrap()
 }
 
+/// A braking wheel with the paper's brake and tire subsystems, to end a test chain.
+const WHEEL: &str = r#"
+[[element]]
+name = "wheel"
+kind = "braking wheel"
+rotor_inertia = "0.65 kg.m2"
+brake_inertia = "0.189 kg.m2"
+brake_stiffness = "68000 N.m/rad"
+tire_stiffness = "22000 N.m/rad"
+vehicle_inertia = "73.08 kg.m2"
+brake_radius = "0.12 m"
+mu_s = 0.6
+mu_k = 0.4
+"#;
+
 /// `actual` rounds to the paper's printed `value` at its last printed digit.
 fn as_printed(actual: f64, printed: &str) {
     let value: f64 = printed.parse().unwrap();
@@ -83,18 +98,7 @@ share = 0.5
 name = "half shaft"
 kind = "shaft"
 stiffness = "{k2} N.m/rad"
-[[element]]
-name = "wheel"
-kind = "braking wheel"
-rotor_inertia = "0.65 kg.m2"
-brake_inertia = "0.189 kg.m2"
-brake_stiffness = "68000 N.m/rad"
-tire_stiffness = "22000 N.m/rad"
-vehicle_inertia = "73.08 kg.m2"
-brake_radius = "0.12 m"
-mu_s = 0.6
-mu_k = 0.4
-"#
+{WHEEL}"#
     );
     let r = reduce(&parse(&text).unwrap()).unwrap();
     let engine_frame = 1.0 / (j1 * (1.0 / k1 + n * n / (2.0 * k2)));
@@ -103,6 +107,43 @@ mu_k = 0.4
         (reduced / engine_frame - 1.0).abs() < 1e-12,
         "{reduced} vs {engine_frame}"
     );
+}
+
+/// A hub after the last shaft is rigid with the rotor: it belongs to Jr, not to Jd. A gear
+/// with no inertia between two shafts is no node: they stay one spring in series, seen through
+/// its ratio.
+#[test]
+fn a_hub_joins_the_rotor_and_a_massless_gear_keeps_shafts_in_series() {
+    let text = format!(
+        r#"
+[[element]]
+name = "engine"
+kind = "inertia"
+inertia = "0.2 kg.m2"
+[[element]]
+name = "shaft 1"
+kind = "shaft"
+stiffness = "1000 N.m/rad"
+[[element]]
+name = "bare gear"
+kind = "gear"
+ratio = 2
+[[element]]
+name = "shaft 2"
+kind = "shaft"
+stiffness = "3000 N.m/rad"
+[[element]]
+name = "hub"
+kind = "inertia"
+inertia = "0.05 kg.m2"
+{WHEEL}"#
+    );
+    let r = reduce(&parse(&text).unwrap()).unwrap();
+    assert_eq!(r.nodes.len(), 1);
+    assert!((r.jd - 0.2 * 4.0).abs() < 1e-15);
+    assert!((r.parameters.jr - 0.70).abs() < 1e-15);
+    // 1 / (1 / (2^2 1000) + 1 / 3000) = 12000 / 7
+    assert!((r.kd - 12000.0 / 7.0).abs() < 1e-9, "{}", r.kd);
 }
 
 /// A lumped chain of one drive inertia on one shaft is the 4-DOF model itself: its eigenvalues
@@ -139,8 +180,10 @@ fn a_one_node_chain_has_the_fmus_modes() {
     }
 }
 
-/// The error the documentation states for the modes the reduction keeps.
+/// The errors the documentation states for the modes the reduction keeps: relative, in
+/// frequency, and absolute, in damping ratio.
 const KEPT_WITHIN: f64 = 0.05;
+const RATIO_WITHIN: f64 = 0.003;
 
 /// The detailed chains against the reduced models: every reduced mode has a detailed partner
 /// within the stated error; the detailed modes near the paper's published frequencies are those
@@ -172,6 +215,11 @@ fn the_reduction_keeps_the_papers_modes_and_drops_the_internal_driveline_modes()
             for (row, paper_hz) in kept.iter().zip(paper) {
                 let error = row.frequency_error().unwrap().abs();
                 assert!(error < KEPT_WITHIN, "{file} {contact:?}: {row:?}");
+                let ratio_error = row.reduced.unwrap().damping_ratio - row.detailed.damping_ratio;
+                assert!(
+                    ratio_error.abs() < RATIO_WITHIN,
+                    "{file} {contact:?}: {row:?}"
+                );
                 // The detailed chain's mode is the paper's (undamped for the heavily damped
                 // first sticking mode of MT, whose 2.4 Hz the paper gives undamped).
                 let closest = [row.detailed.damped_hz, row.detailed.undamped_hz]
