@@ -201,12 +201,23 @@ impl Pairing {
     }
 }
 
+/// The modal comparison of a reduction.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Comparison {
+    /// Every detailed mode, with its reduced partner or none (dropped).
+    pub rows: Vec<Pairing>,
+    /// Reduced modes left without a detailed partner (where the detailed chain has fewer
+    /// oscillatory modes, e.g. one is overdamped there).
+    pub unpaired: Vec<(Contact, Mode)>,
+}
+
 /// Pairs every oscillatory mode of the reduced model (from the FMU's own modal analysis) with
 /// the detailed mode nearest in undamped frequency, closest pairs first; the detailed modes
 /// left over are the ones the reduction drops.
-pub fn compare(r: &Reduction) -> Vec<Pairing> {
+pub fn compare(r: &Reduction) -> Comparison {
     let reduced = modal_analysis(&r.parameters);
     let mut rows = Vec::new();
+    let mut unpaired = Vec::new();
     for (contact, reduced) in [
         (Contact::Slipping, reduced.slipping),
         (Contact::Sticking, reduced.sticking),
@@ -230,6 +241,13 @@ pub fn compare(r: &Reduction) -> Vec<Pairing> {
                 taken[j] = true;
             }
         }
+        unpaired.extend(
+            reduced
+                .iter()
+                .zip(&taken)
+                .filter(|(_, taken)| !**taken)
+                .map(|(mode, _)| (contact, *mode)),
+        );
         for ((mode, energy), reduced) in detailed.into_iter().zip(partner) {
             rows.push(Pairing {
                 contact,
@@ -239,5 +257,5 @@ pub fn compare(r: &Reduction) -> Vec<Pairing> {
             });
         }
     }
-    rows
+    Comparison { rows, unpaired }
 }

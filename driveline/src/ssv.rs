@@ -63,3 +63,20 @@ pub fn parameter_set(name: &str, p: &Parameters, drive_torque: f64) -> String {
     xml.push_str("  </ssv:Units>\n</ssv:ParameterSet>\n");
     xml
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_set_name_is_escaped_and_every_unit_is_defined_once() {
+        let xml = parameter_set("AT & \"MT\"", &Parameters::AUTOMATIC, 76.8);
+        assert!(xml.contains("name=\"AT &amp; &quot;MT&quot;\""), "{xml}");
+        for unit in ["kg.m2", "N.m/rad", "N.m.s/rad", "m", "1", "N.m"] {
+            assert_eq!(
+                xml.matches(&format!("<ssc:Unit name=\"{unit}\">")).count(),
+                1
+            );
+        }
+    }
+}

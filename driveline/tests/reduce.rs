@@ -207,7 +207,13 @@ fn the_reduction_keeps_the_papers_modes_and_drops_the_internal_driveline_modes()
         ),
     ];
     for (file, slipping, sticking, dropped_names) in cases {
-        let rows = compare(&example(file));
+        let comparison = compare(&example(file));
+        assert!(
+            comparison.unpaired.is_empty(),
+            "{file}: {:?}",
+            comparison.unpaired
+        );
+        let rows = comparison.rows;
         for (contact, paper) in [(Contact::Slipping, slipping), (Contact::Sticking, sticking)] {
             let rows: Vec<_> = rows.iter().filter(|r| r.contact == contact).collect();
             let kept: Vec<_> = rows.iter().filter(|r| r.reduced.is_some()).collect();

@@ -6,7 +6,7 @@
 //! with `--ssv`, also writes the set as an SSP 1.0 parameter set. A driveline the reduction
 //! refuses is named on stderr with exit status 2.
 use brakegroan::physics::Parameters;
-use driveline::modes::{Pairing, compare};
+use driveline::modes::{Comparison, compare};
 use driveline::reduction::{Reduction, Step, Target, total_of};
 use driveline::{Driveline, parse, reduce, ssv};
 use std::process::ExitCode;
@@ -164,7 +164,7 @@ fn parameters_table(d: &Driveline, r: &Reduction) {
     println!();
 }
 
-fn modes_table(rows: &[Pairing]) {
+fn modes_table(comparison: &Comparison) {
     println!("## Modes: detailed chain against the reduced 4-DOF model");
     println!();
     println!(
@@ -175,7 +175,7 @@ fn modes_table(rows: &[Pairing]) {
         "| state | detailed (Hz) | damping | reduced (Hz) | damping | error | kinetic energy |"
     );
     println!("|---|---|---|---|---|---|---|");
-    for row in rows {
+    for row in &comparison.rows {
         let (reduced, ratio, error) = match (row.reduced, row.frequency_error()) {
             (Some(m), Some(e)) => (
                 format!("{:.3}", m.damped_hz),
@@ -202,6 +202,16 @@ fn modes_table(rows: &[Pairing]) {
         );
     }
     println!();
+    for (contact, mode) in &comparison.unpaired {
+        println!(
+            "The reduced {} mode at {:.3} Hz has no detailed partner: the detailed chain has fewer oscillatory modes there.",
+            contact.label(),
+            mode.damped_hz
+        );
+    }
+    if !comparison.unpaired.is_empty() {
+        println!();
+    }
 }
 
 fn run(args: &[String]) -> Result<(), (u8, String)> {
