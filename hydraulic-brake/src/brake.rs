@@ -1,0 +1,364 @@
+//! One wheel's brake hydraulics as a steppable system: what an FMI 2.0 Co-Simulation slave needs.
+
+use crate::physics::Hydraulics;
+use crate::{Error, Parameters};
+use ode_solvers::{Dopri5, OutputType, System, Vector1};
+
+/// Largest pedal force accepted (N): several times what a driver can push, so a larger value is
+/// a unit or wiring mistake, and it bounds every pressure the model can reach.
+pub const MAX_PEDAL_FORCE: f64 = 5000.0;
+/// Relative tolerance of the Dopri5 error control.
+pub const RELATIVE_TOLERANCE: f64 = 1e-10;
+/// Absolute tolerance of the Dopri5 error control on the fluid volume (m^3): 1e-10 of the
+/// volume at contact with the default parameters.
+pub const ABSOLUTE_TOLERANCE: f64 = 3e-17;
+/// Longest interval one Dopri5 run covers (s): bounds the memory its step record takes.
+const MAX_SOLVE_SPAN: f64 = 0.05;
+/// Longest communication step accepted (s). The explicit method's steps are bounded by the
+/// millisecond time constants of the hydraulics, so this bounds the work of one call.
+pub const MAX_STEP_SIZE: f64 = 3600.0;
+/// Number of f64 values in the state vector: fluid volume (m^3), pedal force (N).
+pub const STATE_LEN: usize = 2;
+const STATE_MAGIC: &[u8; 4] = b"HBRK";
+const STATE_VERSION: u16 = 1;
+/// Length of [`HydraulicBrake::to_bytes`]: magic, version, value count, the values.
+pub const STATE_BYTES: usize = 4 + 2 + 2 + 8 * STATE_LEN;
+
+/// What the model reports at the current time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Outputs {
+    /// pedal force in effect (N)
+    pub pedal_force: f64,
+    /// master cylinder pressure (Pa, gauge)
+    pub master_cylinder_pressure: f64,
+    /// caliper pressure (Pa, gauge)
+    pub caliper_pressure: f64,
+    /// pad normal force summed over both friction faces (N, >= 0): BrakeGroan's input
+    pub brake_normal_force: f64,
+    /// caliper piston travel from the retracted position (m)
+    pub piston_travel: f64,
+    /// fluid flow through the line towards the caliper (m^3/s)
+    pub line_flow: f64,
+}
+
+/// The brake hydraulics of one wheel, pedal to pad.
+#[derive(Debug, Clone, PartialEq)]
+pub struct HydraulicBrake {
+    hydraulics: Hydraulics,
+    volume: f64,
+    pedal_force: f64,
+}
+
+/// The ODE over one step, time counted from the step's start.
+struct TravelOde<'a> {
+    hydraulics: &'a Hydraulics,
+    pedal_force_start: f64,
+    pedal_force_slope: f64,
+}
+
+impl System<f64, Vector1<f64>> for TravelOde<'_> {
+    fn system(&self, t: f64, y: &Vector1<f64>, dy: &mut Vector1<f64>) {
+        let pedal = pedal_force_at(self.pedal_force_start, self.pedal_force_slope, t);
+        dy[0] = self
+            .hydraulics
+            .volume_rate(self.hydraulics.master_cylinder_pressure(pedal), y[0]);
+    }
+}
+
+/// The ramp, with the foot off the pedal once it reaches zero.
+fn pedal_force_at(start: f64, slope: f64, t: f64) -> f64 {
+    (start + slope * t).max(0.0)
+}
+
+fn check_pedal_force(name: &'static str, value: f64) -> Result<(), Error> {
+    if value.is_finite() && (0.0..=MAX_PEDAL_FORCE).contains(&value) {
+        Ok(())
+    } else {
+        Err(Error::Input {
+            name,
+            value,
+            rule: format!("finite and within [0, {MAX_PEDAL_FORCE}] N"),
+        })
+    }
+}
+
+fn check_finite(name: &'static str, value: f64, rule: &str) -> Result<(), Error> {
+    if value.is_finite() {
+        Ok(())
+    } else {
+        Err(Error::Input {
+            name,
+            value,
+            rule: rule.to_string(),
+        })
+    }
+}
+
+impl HydraulicBrake {
+    /// Starts at the static equilibrium under `pedal_force`: no flow, caliper pressure equal to
+    /// master cylinder pressure.
+    pub fn at_equilibrium(parameters: &Parameters, pedal_force: f64) -> Result<Self, Error> {
+        parameters.validate()?;
+        check_pedal_force("pedalForce", pedal_force)?;
+        let hydraulics = Hydraulics::new(parameters);
+        let travel =
+            hydraulics.equilibrium_travel(hydraulics.master_cylinder_pressure(pedal_force));
+        Ok(Self {
+            hydraulics,
+            volume: hydraulics.volume(travel),
+            pedal_force,
+        })
+    }
+
+    pub fn parameters(&self) -> &Parameters {
+        &self.hydraulics.p
+    }
+
+    /// Advances by `h` seconds with the pedal force `start + slope * t` over the step (slope 0:
+    /// held; a ramp that reaches zero leaves the pedal released for the rest of the step).
+    /// On error the state is unchanged.
+    pub fn step(
+        &mut self,
+        pedal_force_start: f64,
+        pedal_force_slope: f64,
+        h: f64,
+    ) -> Result<(), Error> {
+        check_pedal_force("pedalForce", pedal_force_start)?;
+        check_finite("der(pedalForce)", pedal_force_slope, "finite")?;
+        if !(h.is_finite() && (0.0..=MAX_STEP_SIZE).contains(&h)) {
+            return Err(Error::Input {
+                name: "communicationStepSize",
+                value: h,
+                rule: format!("finite and within [0, {MAX_STEP_SIZE}] s"),
+            });
+        }
+        let end_force = pedal_force_at(pedal_force_start, pedal_force_slope, h);
+        check_pedal_force("pedalForce at the end of the step", end_force)?;
+
+        // The master cylinder pressure has kinks in time where the ramp crosses the response
+        // force, the run-out force or zero: integrate up to each and restart there, so the
+        // error control never has to step across one. A kink within rounding of either end of
+        // the step is left alone: the piece before or after it would be too short to step.
+        let p = &self.hydraulics.p;
+        let run_out = p.pedal_response_force
+            + p.booster_max_assist / ((p.booster_gain - 1.0) * p.pedal_ratio);
+        let mut kinks = [p.pedal_response_force, run_out, 0.0].map(|force| {
+            let t = (force - pedal_force_start) / pedal_force_slope;
+            if t > 1e-9 * h && t < h * (1.0 - 1e-9) {
+                t
+            } else {
+                h
+            }
+        });
+        kinks.sort_by(f64::total_cmp);
+        let mut volume = self.volume;
+        let mut t0 = 0.0;
+        for t_end in kinks {
+            // At most 72000 spans: h <= MAX_STEP_SIZE.
+            let spans = (((t_end - t0) / MAX_SOLVE_SPAN).ceil() as u32).max(1);
+            let start = t0;
+            for i in 1..=spans {
+                let t1 = if i == spans {
+                    t_end
+                } else {
+                    start + (t_end - start) * f64::from(i) / f64::from(spans)
+                };
+                if t1 > t0 {
+                    volume = self.solve(pedal_force_start, pedal_force_slope, t0, t1, volume)?;
+                    t0 = t1;
+                }
+            }
+        }
+        self.volume = volume;
+        self.pedal_force = end_force;
+        Ok(())
+    }
+
+    /// One Dopri5 run from `t0` to `t1` (times from the step's start).
+    fn solve(
+        &self,
+        pedal_force_start: f64,
+        pedal_force_slope: f64,
+        t0: f64,
+        t1: f64,
+        volume: f64,
+    ) -> Result<f64, Error> {
+        let ode = TravelOde {
+            hydraulics: &self.hydraulics,
+            pedal_force_start,
+            pedal_force_slope,
+        };
+        let mut solver = Dopri5::from_param(
+            ode,
+            t0,
+            t1,
+            t1 - t0,
+            Vector1::new(volume),
+            RELATIVE_TOLERANCE,
+            ABSOLUTE_TOLERANCE,
+            0.9,     // safety factor (Hairer's default)
+            0.04,    // beta of the PI step controller (default)
+            0.2,     // smallest step factor (default)
+            10.0,    // largest step factor (default)
+            t1 - t0, // largest step
+            0.0,     // initial step: chosen by the solver
+            10_000_000,
+            // The stiffness test would stop a long step at rest, where the step size is set by
+            // stability rather than accuracy; the result is still error-controlled.
+            u32::MAX,
+            OutputType::Sparse,
+        );
+        solver
+            .integrate()
+            .map_err(|e| Error::Integration(e.to_string()))?;
+        let end = solver
+            .y_out()
+            .last()
+            .map(|y| y[0])
+            .ok_or_else(|| Error::Integration("no result".to_string()))?;
+        if end.is_finite() {
+            Ok(end)
+        } else {
+            Err(Error::Integration(format!(
+                "non-finite fluid volume after t = {t1:e} s"
+            )))
+        }
+    }
+
+    /// True while the pads touch the disc (the piston is past the running clearance).
+    pub fn pads_touching(&self) -> bool {
+        self.hydraulics.travel(self.volume) > self.hydraulics.p.seal_rollback
+    }
+
+    /// True while the booster gives its largest assist (run-out): more pedal force adds only
+    /// its lever share.
+    pub fn booster_at_run_out(&self) -> bool {
+        let p = &self.hydraulics.p;
+        let rod = p.pedal_ratio * (self.pedal_force - p.pedal_response_force).max(0.0);
+        (p.booster_gain - 1.0) * rod >= p.booster_max_assist
+    }
+
+    pub fn outputs(&self) -> Outputs {
+        let h = &self.hydraulics;
+        let master = h.master_cylinder_pressure(self.pedal_force);
+        let travel = h.travel(self.volume);
+        Outputs {
+            pedal_force: self.pedal_force,
+            master_cylinder_pressure: master,
+            caliper_pressure: h.caliper_pressure(travel),
+            brake_normal_force: h.brake_normal_force(travel),
+            piston_travel: travel,
+            line_flow: h.line_flow(master, travel),
+        }
+    }
+
+    /// The state: `[fluid volume in line and caliper (m^3), pedal force in effect (N)]`.
+    pub fn state(&self) -> [f64; STATE_LEN] {
+        [self.volume, self.pedal_force]
+    }
+
+    /// Rebuilds a brake from [`HydraulicBrake::state`]; refuses a state no run can reach.
+    pub fn from_state(parameters: &Parameters, state: [f64; STATE_LEN]) -> Result<Self, Error> {
+        parameters.validate()?;
+        let [volume, pedal_force] = state;
+        check_pedal_force("pedalForce", pedal_force).map_err(|e| Error::State(e.to_string()))?;
+        let hydraulics = Hydraulics::new(parameters);
+        // The caliper pressure never leaves [0, largest master cylinder pressure], so neither
+        // does the volume leave the equilibrium volumes of those two pressures.
+        let largest = hydraulics.volume(
+            hydraulics.equilibrium_travel(hydraulics.master_cylinder_pressure(MAX_PEDAL_FORCE)),
+        );
+        let slack = 1e-9 * largest;
+        if !(volume.is_finite() && (-slack..=largest + slack).contains(&volume)) {
+            return Err(Error::State(format!(
+                "fluid volume {volume:e} m^3 is outside [0, {largest:e}] m^3, the range the pedal forces reach"
+            )));
+        }
+        Ok(Self {
+            hydraulics,
+            volume,
+            pedal_force,
+        })
+    }
+
+    /// The state as bytes: "HBRK", version u16, value count u16, then the values as f64, all
+    /// little-endian.
+    pub fn to_bytes(&self) -> [u8; STATE_BYTES] {
+        let mut bytes = [0u8; STATE_BYTES];
+        bytes[..4].copy_from_slice(STATE_MAGIC);
+        bytes[4..6].copy_from_slice(&STATE_VERSION.to_le_bytes());
+        bytes[6..8].copy_from_slice(&(STATE_LEN as u16).to_le_bytes());
+        for (chunk, value) in bytes[8..].chunks_exact_mut(8).zip(self.state()) {
+            chunk.copy_from_slice(&value.to_le_bytes());
+        }
+        bytes
+    }
+
+    /// Reads [`HydraulicBrake::to_bytes`]; refuses other lengths, magic, versions or counts and
+    /// values [`HydraulicBrake::from_state`] refuses.
+    pub fn from_bytes(parameters: &Parameters, bytes: &[u8]) -> Result<Self, Error> {
+        if bytes.len() != STATE_BYTES {
+            return Err(Error::State(format!(
+                "{} bytes, expected {STATE_BYTES}",
+                bytes.len()
+            )));
+        }
+        if &bytes[..4] != STATE_MAGIC {
+            return Err(Error::State(
+                "the bytes do not start with \"HBRK\"".to_string(),
+            ));
+        }
+        let version = u16::from_le_bytes([bytes[4], bytes[5]]);
+        let count = u16::from_le_bytes([bytes[6], bytes[7]]);
+        if version != STATE_VERSION || usize::from(count) != STATE_LEN {
+            return Err(Error::State(format!(
+                "version {version} with {count} values, expected version {STATE_VERSION} with {STATE_LEN}"
+            )));
+        }
+        let mut state = [0.0; STATE_LEN];
+        for (value, chunk) in state.iter_mut().zip(bytes[8..].chunks_exact(8)) {
+            let mut le = [0u8; 8];
+            le.copy_from_slice(chunk);
+            *value = f64::from_le_bytes(le);
+        }
+        Self::from_state(parameters, state)
+    }
+}
+
+/// The pedal force whose static equilibrium gives this pad normal force (both faces), found by
+/// bisection on the model's own pedal-to-pad chain.
+pub fn pedal_force_for_normal_force(
+    parameters: &Parameters,
+    brake_normal_force: f64,
+) -> Result<f64, Error> {
+    parameters.validate()?;
+    let hydraulics = Hydraulics::new(parameters);
+    let normal_force = |pedal: f64| {
+        hydraulics.brake_normal_force(
+            hydraulics.equilibrium_travel(hydraulics.master_cylinder_pressure(pedal)),
+        )
+    };
+    let largest = normal_force(MAX_PEDAL_FORCE);
+    if !(brake_normal_force.is_finite()
+        && brake_normal_force > 0.0
+        && brake_normal_force <= largest)
+    {
+        return Err(Error::Input {
+            name: "brakeNormalForce",
+            value: brake_normal_force,
+            rule: format!("finite, > 0 and <= {largest:e} N (the largest pedal force's)"),
+        });
+    }
+    let (mut low, mut high) = (0.0, MAX_PEDAL_FORCE);
+    loop {
+        let mid = 0.5 * (low + high);
+        if mid <= low || mid >= high {
+            return Ok(high);
+        }
+        if normal_force(mid) < brake_normal_force {
+            low = mid;
+        } else {
+            high = mid;
+        }
+    }
+}
