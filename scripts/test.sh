@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Runs every test: formatting, lints, Rust unit and integration tests, then the fmpy/SciPy suite
-# against the packaged FMU. Creates the pinned Python venv (.venv) on first use.
+# against the packaged FMU. Creates the pinned Python venv (.venv) on first use; it holds
+# cargo-zigbuild and zig, with which the FMU is built against glibc 2.17.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -11,10 +12,10 @@ echo "== cargo clippy -D warnings"
 cargo clippy --workspace --all-targets -- -D warnings
 echo "== cargo test"
 cargo test --workspace
-echo "== package the FMU"
-fmu="$(cargo run --quiet --release -p packaging)"
-echo "$fmu"
 echo "== Python venv"
 python="$(scripts/python-env.sh | tail -n 1)"
+echo "== package the FMU (glibc 2.17 baseline)"
+fmu="$(cargo run --quiet --release -p packaging)"
+echo "$fmu"
 echo "== pytest"
 BRAKEGROAN_FMU="$fmu" "$python" -m pytest -q tests/python "$@"
