@@ -2,14 +2,15 @@
 # BrakeGroan's main command: builds the FMU, ensures the Python venv, runs the paper's AT and MT
 # creep-groan scenarios through fmpy and writes into results/ (or --out DIR):
 #   AT.csv, MT.csv (time, every output, brakeNormalForce), AT-events.csv, MT-events.csv,
-#   AT-brake-acceleration.wav (48 kHz, 16-bit), figures/*.png and validation.md.
-# --update-docs also copies the figures to docs/figures/ and the report to docs/validation.md.
+#   AT-brake-acceleration.wav (48 kHz, 16-bit) with its scale in AT-brake-acceleration.json,
+#   figures/*.png and validation.md.
+# --update-docs also copies the figures to docs/figures/ and the report to docs/validation.md,
+# and redraws the model schematic packaging/model.png.
 # BRAKEGROAN_FMU=path uses that FMU instead of building one.
 #
 # usage: scripts/main.sh [--update-docs] [--out DIR]
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-cd "$root"
 
 out="$root/results"
 update=()
@@ -22,9 +23,15 @@ while [[ $# -gt 0 ]]; do
     *) echo "main.sh: unknown argument $1 (try --help)" >&2; exit 2 ;;
   esac
 done
+# --out is relative to the caller's directory; everything else runs from the repository root.
 mkdir -p "$out"
 out="$(cd "$out" && pwd)"
+cd "$root"
 SECONDS=0
+
+echo "== Python venv (with cargo-zigbuild and zig for the portable build)"
+python="$(scripts/python-env.sh | tail -n 1)"
+echo "$python"
 
 echo "== FMU"
 if [[ -n "${BRAKEGROAN_FMU:-}" ]]; then
@@ -40,10 +47,6 @@ for vehicle in AT MT; do
   echo
 done
 
-echo "== Python venv"
-python="$(scripts/python-env.sh | tail -n 1)"
-echo "$python"
-
 echo "== paper scenarios (fmpy)"
 "$python" scripts/paper/run.py --fmu "$fmu" --out "$out" "${update[@]}"
 
@@ -52,6 +55,7 @@ echo "== validation report"
 if [[ ${#update[@]} -gt 0 ]]; then
   cp "$out/validation.md" "$root/docs/validation.md"
   echo "copied to $root/docs/validation.md"
+  "$python" scripts/model_png.py
 fi
 
 echo "== done in ${SECONDS} s: results in $out"

@@ -2,7 +2,7 @@
 analysis of their results (switch times, steady orbit, spectra, vehicle travel).
 
 Used by run.py (simulate, write CSV/WAV/figures), report.py (docs/validation.md) and
-tests/python/test_paper.py. Scenarios follow /work/shared/model-notes.md:
+tests/python/test_paper.py. Scenarios follow docs/model.md ("The reference paper"):
 
     Fn(t) = Fm - beta tanh(t / tau),  beta = 30 N, tau = 0.4 s,  Fm = Fn_hat + beta / 2,
     Fn_hat = (Td + Tv) / (rb mu_s)    (the brake slip line, paper Eq. 8)
@@ -14,6 +14,7 @@ input table sampled every step (the FMU holds each value over its step: zero-ord
 from __future__ import annotations
 
 import csv
+import json
 import math
 import pathlib
 import re
@@ -187,13 +188,21 @@ def load(results: pathlib.Path, name: str) -> Run:
     return Run(name, h, data, read_events(results / f"{name}-events.csv"))
 
 
-def write_wav(signal, rate: int, path: pathlib.Path, peak: float = 0.89) -> float:
+def write_wav(signal, rate: int, path: pathlib.Path, peak: float = 0.89,
+              quantity: str = "brakeAcceleration", unit: str = "rad/s2") -> float:
     """16-bit mono WAV normalised to `peak` of full scale (-1 dBFS); returns the scale used
-    (WAV units per signal unit)."""
+    (WAV units per signal unit). Beside it, <path>.json records how to undo the normalisation:
+    value = sample / 32767 * full_scale + offset."""
     x = np.asarray(signal, dtype=float)
-    x = x - np.mean(x)
+    offset = float(np.mean(x))
+    x = x - offset
     largest = np.max(np.abs(x))
     scale = peak * 32767.0 / largest if largest > 0 else 0.0
+    path.with_suffix(".json").write_text(json.dumps({
+        "signal": quantity, "unit": unit, "sample_rate_hz": rate, "sample_format": "int16",
+        "full_scale": 32767.0 / scale if scale else 0.0, "offset": offset,
+        "decode": f"{quantity} [{unit}] = sample / 32767 * full_scale + offset",
+    }, indent=2) + "\n")
     pcm = np.round(x * scale).astype("<i2")
     path.parent.mkdir(parents=True, exist_ok=True)
     with wave.open(str(path), "wb") as w:

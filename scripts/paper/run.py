@@ -4,6 +4,7 @@ writes, into --out (default results/):
   AT.csv, MT.csv                 time, every output and brakeNormalForce, every 1e-4 s
   AT-events.csv, MT-events.csv   every stick/slip switch the FMU logged (exact times)
   AT-brake-acceleration.wav      the AT brake (caliper) acceleration, 48 kHz, 16-bit, normalised
+  AT-brake-acceleration.json     its scale: rad/s2 at full scale, and the mean taken off
   figures/*.png                  the figures mirroring the paper's
 
 With --update-docs the figures are also copied to docs/figures/ (for the README).

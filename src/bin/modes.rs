@@ -189,12 +189,19 @@ fn json_modes(modes: &[Mode]) -> String {
         .iter()
         .map(|m| {
             let (re, im) = eigenvalue(m);
+            let kind = kind(m, s);
+            // A rigid-body mode (eigenvalue 0) has no damping ratio: -Re/|lambda| is 0/0.
+            let damping_ratio = if kind == "rigid-body" {
+                "null".to_owned()
+            } else {
+                num(m.damping_ratio)
+            };
             format!(
                 "{{\"kind\": \"{}\", \"damped_hz\": {}, \"undamped_hz\": {}, \"damping_ratio\": {}, \"eigenvalue\": [{}, {}]}}",
-                kind(m, s),
+                kind,
                 num(m.damped_hz),
                 num(m.undamped_hz),
-                num(m.damping_ratio),
+                damping_ratio,
                 num(re),
                 num(im)
             )

@@ -1,6 +1,6 @@
 """Independent reference solution of the BrakeGroan 4-DOF creep-groan model.
 
-Written straight from /work/shared/model-notes.md (paper: Eqs. 5-11), integrated with
+Written straight from the equations of docs/model.md (the paper's Eqs. 5-11), integrated with
 SciPy ``solve_ivp`` (DOP853, rtol 1e-10) with terminal event location for the
 stick/slip switches.  It deliberately does not use any matrix exponential.
 

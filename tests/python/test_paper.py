@@ -30,10 +30,11 @@ PUBLISHED = {
 
 @pytest.fixture(scope="module")
 def main_run(tmp_path_factory, fmu_path):
-    """One run of the main command into a temporary directory, reused by every test here."""
+    """One run of the main command into a temporary directory, reused by every test here. It is
+    started elsewhere with a relative --out, which names a directory below the caller's."""
     out = tmp_path_factory.mktemp("results")
     env = dict(os.environ, BRAKEGROAN_FMU=fmu_path)
-    done = subprocess.run([str(ROOT / "scripts" / "main.sh"), "--out", str(out)], cwd=ROOT,
+    done = subprocess.run([str(ROOT / "scripts" / "main.sh"), "--out", out.name], cwd=out.parent,
                           env=env, capture_output=True, text=True, timeout=900)
     assert done.returncode == 0, done.stdout[-3000:] + done.stderr[-3000:]
     return out, done.stdout
@@ -122,6 +123,23 @@ def test_wav_is_48k_16bit_normalised(main_run):
     assert np.count_nonzero(pcm[: int(0.2 * 48000)] - pcm[0]) == 0   # silent before the slip
 
 
+def test_wav_scale_beside_it_decodes_the_brake_acceleration(main_run, fmu_path):
+    out, _ = main_run
+    scale = json.loads((out / "AT-brake-acceleration.json").read_text())
+    assert (scale["signal"], scale["unit"], scale["sample_rate_hz"]) == \
+        ("brakeAcceleration", "rad/s2", 48000)
+    with wave.open(str(out / "AT-brake-acceleration.wav")) as w:
+        pcm = np.frombuffer(w.readframes(w.getnframes()), dtype="<i2").astype(float)
+    decoded = pcm / 32767 * scale["full_scale"] + scale["offset"]
+    # An independent run of the same 48 kHz simulation: the WAV is it, to half a quantum.
+    run = paper.simulate(fmu_path, "AT", h=1.0 / 48000, outputs=("brakeAcceleration",))
+    quantum = scale["full_scale"] / 32767
+    assert np.max(np.abs(decoded - run["brakeAcceleration"])) <= 0.5 * quantum * (1 + 1e-9)
+    # normalised to -1 dBFS: the largest excursion from the mean is 0.89 of full scale
+    largest = np.max(np.abs(run["brakeAcceleration"] - scale["offset"]))
+    assert largest == pytest.approx(0.89 * scale["full_scale"], rel=1e-12)
+
+
 def test_every_figure_is_written(main_run):
     out, _ = main_run
     for name in figures.FIGURE_NAMES:
@@ -183,6 +201,11 @@ def test_modes_cli_matches_the_published_table(name):
                 assert agrees(zetas[i], mode["damping_ratio"]), (state, i, mode, zetas[i])
     kinds = [x["kind"] for x in m["slipping"]]
     assert kinds.count("rigid-body") == 1
+    # Its eigenvalue is 0, so -Re/|lambda| is undefined: JSON null, not a number.
+    rigid = next(x for x in m["slipping"] if x["kind"] == "rigid-body")
+    assert rigid["damping_ratio"] is None and all(
+        isinstance(x["damping_ratio"], float) for x in m["slipping"] + m["sticking"]
+        if x["kind"] != "rigid-body")
 
 
 @pytest.mark.parametrize("name", ["AT", "MT"])

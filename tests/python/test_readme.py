@@ -1,10 +1,31 @@
-"""The README states what the FMU is: its variable table and its fmpy example must hold."""
+"""The README states what the FMU is and how to use it: its variable table must be the model
+description, every python snippet must run verbatim and print what the README says it prints,
+and every shell command must run (or, where it takes minutes, exist with the options shown)."""
+import contextlib
+import io
+import math
 import pathlib
 import re
+import shlex
+import subprocess
 import xml.etree.ElementTree as ET
+
+import numpy as np
+import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 README = (ROOT / "README.md").read_text()
+FMU_IN_README = "target/fmu/BrakeGroan.fmu"
+# Commands that take minutes (or run this very suite): checked, not run. scripts/main.sh is run
+# by test_paper.py.
+SLOW_SCRIPTS = {"scripts/main.sh", "scripts/test.sh", "scripts/fuzz.sh", "scripts/valgrind.sh"}
+
+
+def fenced(language: str):
+    """(code, the text block after it when the README says it "prints" one) for each block."""
+    pattern = re.compile(r"```" + language + r"\n(.*?)```(?:\s*\n\s*prints\s*\n\s*```text\n(.*?)```)?",
+                         re.S)
+    return [(m.group(1), m.group(2)) for m in pattern.finditer(README)]
 
 
 def test_variable_table_is_the_model_description():
@@ -20,9 +41,84 @@ def test_variable_table_is_the_model_description():
     assert documented == declared
 
 
-def test_fmpy_example_runs_and_prints_what_it_says(fmu_path, capsys):
-    code = re.search(r"```python\n(.*?)```", README, re.S).group(1)
-    code = code.replace('"target/fmu/BrakeGroan.fmu"', repr(fmu_path))
-    exec(compile(code, "README example", "exec"), {})
-    peak = float(capsys.readouterr().out.strip().splitlines()[-1].split()[0])
-    assert 0.5 < peak < 0.6, peak  # "about 0.55 rad/s"
+def test_every_python_snippet_prints_what_the_readme_says(fmu_path):
+    blocks = fenced("python")
+    assert len(blocks) >= 4
+    namespace = {}
+    for number, (code, expected) in enumerate(blocks, 1):
+        out = io.StringIO()
+        with contextlib.redirect_stdout(out):
+            exec(compile(code.replace(FMU_IN_README, fmu_path), f"README python block {number}",
+                         "exec"), namespace)
+        assert expected is not None, f"python block {number}: the README shows no output"
+        assert out.getvalue() == expected, (number, out.getvalue(), expected)
+
+
+def test_first_snippet_claims_hold_independently(fmu_path):
+    """Row count and first slip from the scenario's definition, not from the FMU's output."""
+    code, printed = fenced("python")[0]
+    h, stop, tau = 1e-4, 2.0, 0.4
+    rows = int(re.search(r"^(\d+) rows", printed).group(1))
+    assert rows == round(stop / h) + 1
+    # The force is held from each sample: the brake lets go at the first sample after the
+    # crossing of the slip line, tau atanh(1/2).
+    lets_go = float(re.search(r"lets go at ([0-9.]+) s", printed).group(1))
+    assert lets_go == pytest.approx(math.ceil(tau * math.atanh(0.5) / h) * h, abs=1e-12)
+    assert "0.4 atanh(1/2) = 0.2197 s" in README
+    # And what happens without output_interval, as the README says: fmpy's own interval.
+    from fmpy import simulate_fmu
+
+    t = np.arange(20001) * h
+    inputs = np.zeros(t.size, dtype=[("time", float), ("brakeNormalForce", float),
+                                     ("driveTorque", float), ("slopeTorque", float)])
+    inputs["time"], inputs["driveTorque"] = t, 76.8
+    inputs["brakeNormalForce"] = 76.8 / (0.12 * 0.6) + 15 - 30 * np.tanh(t / tau)
+    result = simulate_fmu(fmu_path, stop_time=stop, step_size=h, input=inputs,
+                          output=["stickSlipTransitions"])
+    interval = result["time"][1] - result["time"][0]
+    first = result["time"][np.argmax(result["stickSlipTransitions"] > 0) - 1]
+    claim = re.search(r"picks its own \(([0-9.]+) ms here: (\d+) rows, the\s+force sampled only"
+                      r" every [0-9.]+ ms, first slip at ([0-9.]+) s\)", README)
+    assert claim, "the README's sentence on fmpy's own output interval"
+    assert interval == pytest.approx(float(claim.group(1)) * 1e-3, rel=1e-9)
+    assert len(result) == int(claim.group(2))
+    assert first == pytest.approx(float(claim.group(3)), abs=1e-9)
+    assert first == pytest.approx(math.ceil(tau * math.atanh(0.5) / interval) * interval)
+
+
+def shell_commands():
+    for code, _ in fenced("sh"):
+        for line in code.splitlines():
+            command = line.split("#", 1)[0].strip()
+            if command:
+                yield command
+
+
+def test_every_shell_command_runs_or_exists_with_its_options(fmu_path, tmp_path):
+    commands = list(shell_commands())
+    assert any(c.startswith("objdump") for c in commands)
+    outputs = {}
+    for command in commands:
+        words = shlex.split(command)
+        if words[0] in SLOW_SCRIPTS:
+            script = ROOT / words[0]
+            assert script.is_file() and script.stat().st_mode & 0o111, command
+            text = script.read_text()
+            for option in (w for w in words[1:] if w.startswith("--")):
+                assert re.search(rf"^\s*{re.escape(option)}\)", text, re.M), (command, option)
+            continue
+        # The FMU under test, and a temporary directory for what the README unpacks.
+        runnable = command.replace(FMU_IN_README, "\0").replace(
+            FMU_IN_README[:-4], shlex.quote(str(tmp_path / "unpacked"))).replace(
+            "\0", shlex.quote(fmu_path))
+        run = subprocess.run(runnable, shell=True, cwd=ROOT, capture_output=True, text=True,
+                             timeout=600)
+        assert run.returncode == 0, (command, run.stdout[-2000:], run.stderr[-2000:])
+        outputs[words[0] + " " + words[1]] = run.stdout
+    # The portability check prints what the README says it prints.
+    newest = outputs["objdump -T"].strip()
+    assert re.fullmatch(r"GLIBC_2\.\d+", newest) and int(newest.split(".")[1]) <= 17, newest
+    assert f"(today `{newest}`" in README
+    needed = set(re.findall(r"\[(lib[^\]]+|ld-linux[^\]]+)\]", outputs["readelf -d"]))
+    assert needed == {"libm.so.6", "libc.so.6", "ld-linux-x86-64.so.2", "libpthread.so.0",
+                      "libdl.so.2"}, needed
