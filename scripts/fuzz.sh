@@ -13,6 +13,9 @@
 #   seeded-valgrind the seeded driver for SECONDS under valgrind memcheck (plain build).
 #   seeded         the seeded driver for SECONDS, release build, no sanitizer.
 #
+# cargo-fuzz, if missing, is installed into target/tools/ (not ~/.cargo/bin): after asking when
+# run from a terminal, or when FUZZ_INSTALL=1; otherwise the libfuzzer mode stops and says so.
+#
 # Sanitizer builds use their own target directory ($FUZZ_TARGET_DIR, default
 # /tmp/brakegroan-fuzz-target) so they never disturb target/. Logs go to $FUZZ_LOG_DIR
 # (default /tmp/brakegroan-fuzz-logs); crashes to fuzz/artifacts/<target>/.
@@ -25,9 +28,24 @@ logs="${FUZZ_LOG_DIR:-/tmp/brakegroan-fuzz-logs}"
 host="$(rustc -vV | sed -n 's/^host: //p')"
 mkdir -p "$logs"
 
+# cargo-fuzz, if missing, goes into the project (target/tools), never into ~/.cargo/bin, and
+# only when asked: interactively, or with FUZZ_INSTALL=1.
+tools="$root/target/tools"
+export PATH="$tools/bin:$PATH"
+
 case "$mode" in
 libfuzzer)
-    command -v cargo-fuzz >/dev/null || cargo install cargo-fuzz
+    if ! command -v cargo-fuzz >/dev/null; then
+        if [[ -t 0 ]]; then
+            read -r -p "cargo-fuzz is not installed. Install it into $tools (project-local)? [y/N] " answer
+            [[ "$answer" == [yY]* ]] || { echo "fuzz.sh: cargo-fuzz is needed for $mode" >&2; exit 2; }
+        elif [[ "${FUZZ_INSTALL:-0}" != 1 ]]; then
+            echo "fuzz.sh: cargo-fuzz is not installed; rerun with FUZZ_INSTALL=1 to install it into" \
+                "$tools, or install it yourself (cargo install cargo-fuzz)" >&2
+            exit 2
+        fi
+        cargo install --locked --root "$tools" cargo-fuzz
+    fi
     cd "$root/fuzz"
     export RUSTC_BOOTSTRAP=1 CARGO_TARGET_DIR="$target_dir"
     for t in abi_sequence fmu_state_bytes; do

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# valgrind memcheck over BrakeGroan as importers use it (issue 4; figures in docs/robustness.md):
+# valgrind memcheck over BrakeGroan as importers use it (figures in docs/robustness.md):
 #   simulate  fmpy's simulate_fmu over the AT paper scenario
 #             (Fn(t) = 76.8/(0.12*0.6) + 15 - 30 tanh(t/0.4), Td = 76.8 N.m, Tv = 0),
 #             $VALGRIND_STOP s (default 2) at 1e-4 s;
@@ -106,11 +106,19 @@ print(f"  whole process: {summary[-1] if summary else 'no summary'}; "
       f"definitely lost {lost['definitely'][-1] if lost['definitely'] else '0 bytes'}, "
       f"indirectly {lost['indirectly'][-1] if lost['indirectly'] else '0 bytes'}, "
       f"possibly {lost['possibly'][-1] if lost['possibly'] else '0 bytes'}")
+findings = ours_err + definite_ours
 print(f"  with a frame in our code: {len(ours_err)} error records, {len(ours_leak)} leak records "
       f"({len(definite_ours)} definitely/indirectly lost)")
-for r in (ours_err + ours_leak)[:5]:
-    print("    " + "\n    ".join(r[:14]))
-sys.exit(1 if ours_err or definite_ours else 0)
+for r in findings[:5]:
+    print("    FINDING: " + "\n    ".join(r[:14]))
+others = len(ours_leak) - len(definite_ours)
+if others:
+    # Memory still referenced at exit (e.g. a thread-local buffer of the Rust standard library
+    # or of matrixmultiply, reached through our frames): not a leak of ours, so not a finding.
+    print(f"  {others} 'possibly lost' record(s) at exit with a frame in our code: not findings "
+          f"(memory still referenced at exit; details in {log})")
+print(f"  verdict: {'FAIL' if findings else 'pass'}")
+sys.exit(1 if findings else 0)
 EOF
 
 memcheck=(valgrind --tool=memcheck --leak-check=full --show-leak-kinds=all --num-callers=40
@@ -147,5 +155,10 @@ for line in sys.stdin:
         "$python" "$work/ours.py" "$logs/rust-$test.log" 'brakegroan::|abi_random::|threads::' ||
             status=1
     done
+fi
+if [ "$status" = 0 ]; then
+    echo "valgrind.sh: PASS: no memcheck error and no definite or indirect leak in BrakeGroan's code"
+else
+    echo "valgrind.sh: FAIL: memcheck findings in BrakeGroan's code (see FINDING above and $logs)"
 fi
 exit $status
