@@ -294,9 +294,9 @@ start time.</p>
 the normal force is above the <b>slip line</b></p>
 <pre>F_hat = T / (rb mu_s)      AT: 76.8 / (0.12 * 0.6) = 1066.67 N</pre>
 <p>Creep groan is what happens when the force is released slowly through the slip line: the
-rotor breaks away, the driveline and brake vibrate, the pair sticks again, and stick-slip goes on
-as long as the force stays near F_hat (below it by less than the friction drop from mu_s to mu_k;
-far below it the rotor slides steadily). The reference scenario releases the brake as
+rotor breaks away, the driveline and brake vibrate, the pair sticks again, and the stick-slip
+can settle into a limit cycle while the force stays just below F_hat. The reference scenario
+releases the brake as
 Fn(t) = F_hat + 15 - 30 tanh(t / 0.4) N: first slip at t = 0.4 atanh(1/2) = 0.2197 s, then a
 transient and a steady stick-slip limit cycle.</p>
 <h2>Parameter sets</h2>
