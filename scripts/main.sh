@@ -19,7 +19,7 @@ while [[ $# -gt 0 ]]; do
     --update-docs) update=(--update-docs); shift ;;
     --out) out="$2"; shift 2 ;;
     --out=*) out="${1#--out=}"; shift ;;
-    -h|--help) sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,/^# usage:/p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "main.sh: unknown argument $1 (try --help)" >&2; exit 2 ;;
   esac
 done

@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Create/refresh the Python venv at <repo>/.venv from tests/python/requirements.txt.
+# Create/refresh the Python venv at <repo>/.venv from tests/python/requirements.txt (fmpy, SciPy,
+# fmutool, and cargo-zigbuild with zig, which the packaging step uses for the glibc 2.17 build).
 # Idempotent: reinstalls only when the requirements (or python3) change. Last line = venv python.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
