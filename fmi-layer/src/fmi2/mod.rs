@@ -1,0 +1,1316 @@
+//! The FMI 2.0 Co-Simulation C ABI, generic over the model. All `unsafe` of the layer lives
+//! here: raw pointers from the importer are checked and turned into slices and strings, every
+//! function runs under `catch_unwind` so that no panic crosses into the host, and messages reach
+//! the importer's logger with a literal "%s" format. [`export_fmi2!`](crate::export_fmi2)
+//! emits the `extern "C"` symbols of one model, each calling the function of the same name here.
+
+#![allow(non_snake_case, clippy::missing_safety_doc)]
+
+mod calls;
+
+pub use calls::{Call, CallSequence};
+
+use crate::description::ModelDescription;
+use crate::instance::Instance;
+use crate::log::{Category, Logger, Silent, Status};
+use crate::model::Model;
+use crate::state::FmuState;
+use std::ffi::{CStr, CString, c_char, c_int, c_uint, c_void};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+
+pub type Fmi2Component = *mut c_void;
+pub type Fmi2Status = c_int;
+pub type Fmi2Boolean = c_int;
+pub type Fmi2ValueReference = c_uint;
+pub type Fmi2String = *const c_char;
+
+const FMI2_ERROR: Fmi2Status = 3;
+const FMI2_TRUE: Fmi2Boolean = 1;
+const FMI2_FALSE: Fmi2Boolean = 0;
+/// `fmi2Type`: the value of `fmi2CoSimulation`.
+const FMI2_COSIMULATION: c_int = 1;
+/// `fmi2StatusKind` values.
+const FMI2_LAST_SUCCESSFUL_TIME: c_int = 2;
+const FMI2_TERMINATED: c_int = 3;
+
+type LoggerCallback =
+    unsafe extern "C" fn(*mut c_void, Fmi2String, Fmi2Status, Fmi2String, Fmi2String, ...);
+
+/// `fmi2CallbackFunctions`; any function field may be NULL.
+#[repr(C)]
+pub struct CallbackFunctions {
+    logger: Option<LoggerCallback>,
+    allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
+    free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
+    step_finished: Option<unsafe extern "C" fn(*mut c_void, Fmi2Status)>,
+    component_environment: *mut c_void,
+}
+
+fn status_code(status: Status) -> Fmi2Status {
+    status as Fmi2Status
+}
+
+/// Forwards messages to the importer's logger callback.
+struct CallbackLogger {
+    callback: LoggerCallback,
+    environment: *mut c_void,
+    instance_name: CString,
+}
+
+// The environment pointer is the importer's, handed back untouched; an instance is used by one
+// thread at a time as the standard requires.
+unsafe impl Send for CallbackLogger {}
+
+impl Logger for CallbackLogger {
+    fn log(&self, status: Status, category: &str, message: &str) {
+        let category = CString::new(category).unwrap_or_default();
+        let message = CString::new(message.replace('\0', " ")).unwrap_or_default();
+        // SAFETY: the callback is the importer's logger; "%s" consumes exactly one string.
+        unsafe {
+            (self.callback)(
+                self.environment,
+                self.instance_name.as_ptr(),
+                status_code(status),
+                category.as_ptr(),
+                c"%s".as_ptr(),
+                message.as_ptr(),
+            )
+        }
+    }
+}
+
+/// What an `fmi2Component` points to. The magic number catches a freed or foreign pointer
+/// in the common cases before it is used. The instance owns the FMU states it handed out, so
+/// fmi2FreeInstance frees those the importer left, and a state pointer is recognised by
+/// identity, never by reading through it.
+/// The FMU states an instance handed out. Boxed so that each keeps its address (the handle
+/// the importer holds) when the vector grows.
+#[allow(clippy::vec_box)]
+type States<M> = Vec<Box<FmuState<<M as Model>::Payload>>>;
+
+#[repr(C)] // magic first, where a foreign pointer's check reads the fewest bytes
+struct Component<M: Model> {
+    magic: u64,
+    instance: Instance<M>,
+    states: States<M>,
+}
+
+const MAGIC: u64 = 0x4252_414b_4547_524e;
+
+/// The component behind `c`, if `c` looks like one of ours.
+unsafe fn component<'a, M: Model>(c: Fmi2Component) -> Option<&'a mut Component<M>> {
+    // The magic is read through a u64 first: a foreign pointer is never taken for a whole
+    // component before it passed.
+    let magic = unsafe { (c as *const u64).as_ref()? };
+    if *magic != MAGIC {
+        return None;
+    }
+    unsafe { (c as *mut Component<M>).as_mut() }
+}
+
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".into())
+}
+
+/// Runs `body` on the instance behind `c` once the call sequence allows `call`; a panic becomes
+/// fmi2Fatal with a message instead of unwinding into the host.
+#[inline]
+unsafe fn with_instance<M: Model>(
+    c: Fmi2Component,
+    call: Call,
+    name: &str,
+    body: impl FnOnce(&mut Instance<M>) -> Status,
+) -> Fmi2Status {
+    unsafe { with_states::<M>(c, call, name, |instance, _| body(instance)) }
+}
+
+/// [`with_instance`], with the instance's FMU states.
+#[inline]
+unsafe fn with_states<M: Model>(
+    c: Fmi2Component,
+    call: Call,
+    name: &str,
+    body: impl FnOnce(&mut Instance<M>, &mut States<M>) -> Status,
+) -> Fmi2Status {
+    let Some(component) = (unsafe { component::<M>(c) }) else {
+        return FMI2_ERROR;
+    };
+    let Component {
+        instance, states, ..
+    } = component;
+    if let Err(status) = instance.check(call, name) {
+        return status_code(status);
+    }
+    if let Some(flag) = missing_capability::<M>(call) {
+        return status_code(
+            instance.refuse(name, &format!("{flag} is false in the modelDescription")),
+        );
+    }
+    match catch_unwind(AssertUnwindSafe(|| body(instance, states))) {
+        Ok(status) => status_code(status),
+        Err(payload) => status_code(instance.fail(
+            name,
+            &format!("internal error: {}", panic_message(payload.as_ref())),
+        )),
+    }
+}
+
+/// The capability flag of the XML that `call` needs and the model does not declare.
+#[inline]
+fn missing_capability<M: Model>(call: Call) -> Option<&'static str> {
+    let capabilities = &M::description().capabilities;
+    match call {
+        Call::GetFmuState | Call::SetFmuState | Call::FreeFmuState
+            if !capabilities.can_get_and_set_fmu_state =>
+        {
+            Some("canGetAndSetFMUstate")
+        }
+        Call::SerializedFmuStateSize | Call::SerializeFmuState | Call::DeserializeFmuState
+            if !(capabilities.can_get_and_set_fmu_state
+                && capabilities.can_serialize_fmu_state) =>
+        {
+            Some("canSerializeFMUstate")
+        }
+        _ => None,
+    }
+}
+
+/// `ptr[0..n]` as a slice; refuses NULL with `n > 0`.
+unsafe fn input_slice<'a, T, M: Model>(
+    instance: &Instance<M>,
+    name: &str,
+    what: &str,
+    ptr: *const T,
+    n: usize,
+) -> Result<&'a [T], Status> {
+    if n == 0 {
+        Ok(&[])
+    } else if ptr.is_null() {
+        Err(instance.refuse(name, &format!("{what} is NULL with {n} elements")))
+    } else {
+        // SAFETY: the importer promises n readable elements.
+        Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
+    }
+}
+
+unsafe fn output_slice<'a, T, M: Model>(
+    instance: &Instance<M>,
+    name: &str,
+    what: &str,
+    ptr: *mut T,
+    n: usize,
+) -> Result<&'a mut [T], Status> {
+    if n == 0 {
+        Ok(&mut [])
+    } else if ptr.is_null() {
+        Err(instance.refuse(name, &format!("{what} is NULL with {n} elements")))
+    } else {
+        // SAFETY: the importer promises n writable elements.
+        Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
+    }
+}
+
+/// A C string argument, if present and UTF-8.
+unsafe fn text<'a>(s: Fmi2String) -> Option<&'a str> {
+    if s.is_null() {
+        None
+    } else {
+        unsafe { CStr::from_ptr(s) }.to_str().ok()
+    }
+}
+
+/// The local path of a `file:` URI (`file:///abs`, `file:/abs`, `file://localhost/abs`),
+/// percent-decoded.
+fn resource_path(uri: &str) -> Result<std::path::PathBuf, String> {
+    let rest = uri
+        .strip_prefix("file:")
+        .ok_or_else(|| format!("{uri:?} is not a file: URI"))?;
+    let path = match rest.strip_prefix("//") {
+        Some(authority_and_path) => {
+            let slash = authority_and_path
+                .find('/')
+                .unwrap_or(authority_and_path.len());
+            let (host, path) = authority_and_path.split_at(slash);
+            if !(host.is_empty() || host == "localhost") {
+                return Err(format!("{uri:?} names a remote host"));
+            }
+            path
+        }
+        None => rest,
+    };
+    let bytes = path.as_bytes();
+    let mut decoded = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i] == b'%' {
+            let hex = bytes
+                .get(i + 1..i + 3)
+                .and_then(|h| std::str::from_utf8(h).ok())
+                .and_then(|h| u8::from_str_radix(h, 16).ok())
+                .ok_or_else(|| format!("{uri:?} has a bad percent escape"))?;
+            decoded.push(hex);
+            i += 3;
+        } else {
+            decoded.push(bytes[i]);
+            i += 1;
+        }
+    }
+    let path = String::from_utf8(decoded).map_err(|_| format!("{uri:?} decodes to non-UTF-8"))?;
+    Ok(std::path::PathBuf::from(path))
+}
+
+macro_rules! try_status {
+    ($e:expr) => {
+        match $e {
+            Ok(v) => v,
+            Err(status) => return status,
+        }
+    };
+}
+
+pub fn fmi2GetTypesPlatform() -> *const c_char {
+    c"default".as_ptr()
+}
+
+pub fn fmi2GetVersion() -> *const c_char {
+    c"2.0".as_ptr()
+}
+
+pub unsafe fn fmi2Instantiate<M: Model>(
+    instance_name: Fmi2String,
+    fmu_type: c_int,
+    fmu_guid: Fmi2String,
+    fmu_resource_location: Fmi2String,
+    functions: *const CallbackFunctions,
+    _visible: Fmi2Boolean,
+    logging_on: Fmi2Boolean,
+) -> Fmi2Component {
+    let result = catch_unwind(|| {
+        // SAFETY: the importer passes a valid callbacks struct or NULL.
+        let functions = unsafe { functions.as_ref() }?;
+        let name = unsafe { text(instance_name) }.unwrap_or("");
+        let logger: Box<dyn Logger> = match functions.logger {
+            Some(callback) => Box::new(CallbackLogger {
+                callback,
+                environment: functions.component_environment,
+                instance_name: CString::new(if name.is_empty() { "?" } else { name })
+                    .unwrap_or_default(),
+            }),
+            None => Box::new(Silent),
+        };
+        let md: &ModelDescription = M::description();
+        let instance = Instance::<M>::new("fmi2", logger, logging_on != FMI2_FALSE);
+        let problem = if name.is_empty() {
+            Some("instanceName is NULL or empty".to_string())
+        } else if fmu_type != FMI2_COSIMULATION {
+            Some(format!(
+                "fmuType {fmu_type} is not fmi2CoSimulation ({FMI2_COSIMULATION}): {} supports Co-Simulation only",
+                md.model_identifier
+            ))
+        } else {
+            match unsafe { text(fmu_guid) } {
+                Some(guid) if guid == md.guid => None,
+                guid => Some(format!(
+                    "fmuGUID {} does not match this binary's {}: the modelDescription.xml and binary are of different versions",
+                    guid.unwrap_or("(NULL)"),
+                    md.guid
+                )),
+            }
+        };
+        if let Some(problem) = problem {
+            instance.refuse("Instantiate", &problem);
+            return None;
+        }
+        // The model needs no resources; a location that is not a file URI is only worth a note.
+        if !fmu_resource_location.is_null()
+            && let Err(e) = unsafe { text(fmu_resource_location) }
+                .ok_or_else(|| "is not UTF-8".to_string())
+                .and_then(resource_path)
+        {
+            instance.log(
+                Status::Warning,
+                Category::StatusWarning,
+                &format!("fmi2Instantiate: fmuResourceLocation {e}; the model needs no resources"),
+            );
+        }
+        let component = Box::new(Component {
+            magic: MAGIC,
+            instance,
+            states: Vec::new(),
+        });
+        Some(Box::into_raw(component) as Fmi2Component)
+    });
+    result.ok().flatten().unwrap_or(std::ptr::null_mut())
+}
+
+pub unsafe fn fmi2FreeInstance<M: Model>(c: Fmi2Component) {
+    let _ = catch_unwind(|| {
+        if let Some(component) = unsafe { component::<M>(c) } {
+            component.magic = 0;
+            // SAFETY: allocated by fmi2Instantiate with Box::into_raw.
+            drop(unsafe { Box::from_raw(component as *mut Component<M>) });
+        }
+    });
+}
+
+pub unsafe fn fmi2SetDebugLogging<M: Model>(
+    c: Fmi2Component,
+    logging_on: Fmi2Boolean,
+    n_categories: usize,
+    categories: *const Fmi2String,
+) -> Fmi2Status {
+    const NAME: &str = "SetDebugLogging";
+    unsafe {
+        with_instance::<M>(c, Call::SetDebugLogging, NAME, |instance| {
+            let pointers = try_status!(input_slice(
+                instance,
+                NAME,
+                "categories[]",
+                categories,
+                n_categories
+            ));
+            let mut names = Vec::with_capacity(pointers.len());
+            for &p in pointers {
+                match text(p) {
+                    Some(name) => names.push(name),
+                    None => return instance.refuse(NAME, "a category name is NULL or not UTF-8"),
+                }
+            }
+            instance.set_debug_logging(logging_on != FMI2_FALSE, &names)
+        })
+    }
+}
+
+pub unsafe fn fmi2SetupExperiment<M: Model>(
+    c: Fmi2Component,
+    _tolerance_defined: Fmi2Boolean,
+    _tolerance: f64,
+    start_time: f64,
+    stop_time_defined: Fmi2Boolean,
+    stop_time: f64,
+) -> Fmi2Status {
+    unsafe {
+        with_instance::<M>(c, Call::SetupExperiment, "SetupExperiment", |instance| {
+            instance.setup_experiment(
+                start_time,
+                (stop_time_defined != FMI2_FALSE).then_some(stop_time),
+            )
+        })
+    }
+}
+
+pub unsafe fn fmi2EnterInitializationMode<M: Model>(c: Fmi2Component) -> Fmi2Status {
+    unsafe {
+        with_instance::<M>(
+            c,
+            Call::EnterInitializationMode,
+            "EnterInitializationMode",
+            |instance| instance.enter_initialization(),
+        )
+    }
+}
+
+pub unsafe fn fmi2ExitInitializationMode<M: Model>(c: Fmi2Component) -> Fmi2Status {
+    unsafe {
+        with_instance::<M>(
+            c,
+            Call::ExitInitializationMode,
+            "ExitInitializationMode",
+            |instance| instance.exit_initialization(),
+        )
+    }
+}
+
+pub unsafe fn fmi2Terminate<M: Model>(c: Fmi2Component) -> Fmi2Status {
+    unsafe {
+        with_instance::<M>(c, Call::Terminate, "Terminate", |instance| {
+            instance.terminate()
+        })
+    }
+}
+
+pub unsafe fn fmi2Reset<M: Model>(c: Fmi2Component) -> Fmi2Status {
+    unsafe { with_instance::<M>(c, Call::Reset, "Reset", |instance| instance.reset()) }
+}
+
+/// The getters' common part: checked arrays `vr[0..nvr]` and `value[0..nvr]`, then `get`.
+#[inline]
+unsafe fn get_values<T, M: Model>(
+    c: Fmi2Component,
+    call: Call,
+    name: &str,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *mut T,
+    get: impl FnOnce(&mut Instance<M>, &[u32], &mut [T]) -> Status,
+) -> Fmi2Status {
+    unsafe {
+        with_instance::<M>(c, call, name, |instance| {
+            let vrs = try_status!(input_slice(instance, name, "vr[]", vr, nvr));
+            let values = try_status!(output_slice(instance, name, "value[]", value, nvr));
+            get(instance, vrs, values)
+        })
+    }
+}
+
+pub unsafe fn fmi2GetReal<M: Model>(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *mut f64,
+) -> Fmi2Status {
+    unsafe {
+        get_values::<_, M>(
+            c,
+            Call::GetReal,
+            "GetReal",
+            vr,
+            nvr,
+            value,
+            Instance::<M>::get_real,
+        )
+    }
+}
+
+pub unsafe fn fmi2GetInteger<M: Model>(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *mut c_int,
+) -> Fmi2Status {
+    unsafe {
+        get_values::<_, M>(
+            c,
+            Call::GetInteger,
+            "GetInteger",
+            vr,
+            nvr,
+            value,
+            Instance::<M>::get_integer,
+        )
+    }
+}
+
+pub unsafe fn fmi2GetBoolean<M: Model>(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *mut Fmi2Boolean,
+) -> Fmi2Status {
+    unsafe {
+        get_values::<_, M>(
+            c,
+            Call::GetBoolean,
+            "GetBoolean",
+            vr,
+            nvr,
+            value,
+            |instance, vrs, values| {
+                // fmi2Boolean is a C int: convert one value at a time, without allocating.
+                for (vr, value) in vrs.iter().zip(values.iter_mut()) {
+                    let mut b = [false];
+                    let status = instance.get_boolean(std::slice::from_ref(vr), &mut b);
+                    if status != Status::Ok {
+                        return status;
+                    }
+                    *value = if b[0] { FMI2_TRUE } else { FMI2_FALSE };
+                }
+                Status::Ok
+            },
+        )
+    }
+}
+
+pub unsafe fn fmi2GetString<M: Model>(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *mut Fmi2String,
+) -> Fmi2Status {
+    unsafe {
+        get_values::<_, M>(
+            c,
+            Call::GetString,
+            "GetString",
+            vr,
+            nvr,
+            value,
+            |instance, vrs, _| match vrs.first() {
+                None => Status::Ok,
+                Some(vr) => instance.refuse(
+                    "GetString",
+                    &format!("no String variable has value reference {vr}"),
+                ),
+            },
+        )
+    }
+}
+
+pub unsafe fn fmi2SetReal<M: Model>(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    value: *const f64,
+) -> Fmi2Status {
+    const NAME: &str = "SetReal";
+    unsafe {
+        with_instance::<M>(c, Call::SetReal, NAME, |instance| {
+            let vrs = try_status!(input_slice(instance, NAME, "vr[]", vr, nvr));
+            let values = try_status!(input_slice(instance, NAME, "value[]", value, nvr));
+            instance.set_real(vrs, values)
+        })
+    }
+}
+
+/// The setters of types that have no settable variable: each checks its arguments and refuses
+/// the first value reference by name.
+macro_rules! refusing_setter {
+    ($fn:ident, $call:ident, $name:literal, $kind:literal, $ty:ty) => {
+        pub unsafe fn $fn<M: Model>(
+            c: Fmi2Component,
+            vr: *const Fmi2ValueReference,
+            nvr: usize,
+            value: *const $ty,
+        ) -> Fmi2Status {
+            unsafe {
+                with_instance::<M>(c, Call::$call, $name, |instance| {
+                    let vrs = try_status!(input_slice(instance, $name, "vr[]", vr, nvr));
+                    let _ = try_status!(input_slice(instance, $name, "value[]", value, nvr));
+                    instance.refuse_set($name, $kind, vrs)
+                })
+            }
+        }
+    };
+}
+
+refusing_setter!(fmi2SetInteger, SetInteger, "SetInteger", "Integer", c_int);
+refusing_setter!(
+    fmi2SetBoolean,
+    SetBoolean,
+    "SetBoolean",
+    "Boolean",
+    Fmi2Boolean
+);
+refusing_setter!(fmi2SetString, SetString, "SetString", "String", Fmi2String);
+
+/// Functions of capabilities the layer does not provide: they check the call sequence, then
+/// refuse with the reason.
+macro_rules! undeclared {
+    ($fn:ident($($arg:ident: $ty:ty),*), $call:ident, $name:literal, $reason:literal) => {
+        pub unsafe fn $fn<M: Model>(c: Fmi2Component, $($arg: $ty),*) -> Fmi2Status {
+            $(let _ = $arg;)*
+            unsafe { with_instance::<M>(c, Call::$call, $name, |instance| instance.refuse($name, $reason)) }
+        }
+    };
+}
+
+undeclared!(fmi2GetDirectionalDerivative(_unknowns: *const Fmi2ValueReference, _n_unknowns: usize,
+    _knowns: *const Fmi2ValueReference, _n_knowns: usize, _dv_known: *const f64, _dv_unknown: *mut f64),
+    GetDirectionalDerivative, "GetDirectionalDerivative",
+    "providesDirectionalDerivative is false in the modelDescription");
+undeclared!(
+    fmi2CancelStep(),
+    CancelStep,
+    "CancelStep",
+    "fmi2DoStep is synchronous: there is no step in progress to cancel"
+);
+
+pub unsafe fn fmi2DoStep<M: Model>(
+    c: Fmi2Component,
+    current_communication_point: f64,
+    communication_step_size: f64,
+    _no_set_fmu_state_prior_to_current_point: Fmi2Boolean,
+) -> Fmi2Status {
+    unsafe {
+        with_instance::<M>(c, Call::DoStep, "DoStep", |instance| {
+            instance.do_step(current_communication_point, communication_step_size)
+        })
+    }
+}
+
+/// Status queries: `kind` selects what is asked; only some kinds have an answer for a
+/// synchronous slave, the others get fmi2Discard.
+unsafe fn status_query<T, M: Model>(
+    c: Fmi2Component,
+    name: &str,
+    value: *mut T,
+    answer: impl FnOnce(&Instance<M>) -> Option<T>,
+    unanswerable: &str,
+) -> Fmi2Status {
+    unsafe {
+        with_instance::<M>(c, Call::GetStatus, name, |instance| {
+            let Some(slot) = value.as_mut() else {
+                return instance.refuse(name, "value is NULL");
+            };
+            match answer(instance) {
+                Some(v) => {
+                    *slot = v;
+                    Status::Ok
+                }
+                None => {
+                    instance.log(
+                        Status::Discard,
+                        Category::StatusWarning,
+                        &format!("fmi2{name}: {unanswerable}"),
+                    );
+                    Status::Discard
+                }
+            }
+        })
+    }
+}
+
+const SYNCHRONOUS: &str =
+    "this status kind is not provided: fmi2DoStep is synchronous and never returns fmi2Pending";
+
+pub unsafe fn fmi2GetStatus<M: Model>(
+    c: Fmi2Component,
+    _kind: c_int,
+    value: *mut Fmi2Status,
+) -> Fmi2Status {
+    unsafe { status_query::<_, M>(c, "GetStatus", value, |_| None, SYNCHRONOUS) }
+}
+
+pub unsafe fn fmi2GetRealStatus<M: Model>(
+    c: Fmi2Component,
+    kind: c_int,
+    value: *mut f64,
+) -> Fmi2Status {
+    unsafe {
+        status_query::<_, M>(
+            c,
+            "GetRealStatus",
+            value,
+            |instance| (kind == FMI2_LAST_SUCCESSFUL_TIME).then(|| instance.last_successful_time()),
+            "only fmi2LastSuccessfulTime is provided",
+        )
+    }
+}
+
+pub unsafe fn fmi2GetIntegerStatus<M: Model>(
+    c: Fmi2Component,
+    _kind: c_int,
+    value: *mut c_int,
+) -> Fmi2Status {
+    unsafe {
+        status_query::<_, M>(
+            c,
+            "GetIntegerStatus",
+            value,
+            |_| None,
+            "no Integer status kind is defined",
+        )
+    }
+}
+
+pub unsafe fn fmi2GetBooleanStatus<M: Model>(
+    c: Fmi2Component,
+    kind: c_int,
+    value: *mut Fmi2Boolean,
+) -> Fmi2Status {
+    unsafe {
+        status_query::<_, M>(
+            c,
+            "GetBooleanStatus",
+            value,
+            // The slave never asks to end the simulation by itself.
+            |_| (kind == FMI2_TERMINATED).then_some(FMI2_FALSE),
+            "only fmi2Terminated is provided",
+        )
+    }
+}
+
+pub unsafe fn fmi2GetStringStatus<M: Model>(
+    c: Fmi2Component,
+    _kind: c_int,
+    value: *mut Fmi2String,
+) -> Fmi2Status {
+    unsafe { status_query::<_, M>(c, "GetStringStatus", value, |_| None, SYNCHRONOUS) }
+}
+
+/// The index in `states` of the FMU state `handle`, compared by address only.
+fn state_index<M: Model>(states: &States<M>, handle: *mut c_void) -> Option<usize> {
+    states
+        .iter()
+        .position(|s| std::ptr::eq(&**s, handle as *const FmuState<M::Payload>))
+}
+
+/// Stores `snapshot` in `*slot`: reuses the FMU state already there, as the standard asks,
+/// or allocates one that the instance owns.
+unsafe fn store_state<M: Model>(
+    instance: &Instance<M>,
+    states: &mut States<M>,
+    name: &str,
+    slot: *mut *mut c_void,
+    snapshot: FmuState<M::Payload>,
+) -> Status {
+    let Some(slot) = (unsafe { slot.as_mut() }) else {
+        return instance.refuse(name, "FMUstate is NULL");
+    };
+    if slot.is_null() {
+        let boxed = Box::new(snapshot);
+        *slot = &*boxed as *const FmuState<M::Payload> as *mut c_void;
+        states.push(boxed);
+        return Status::Ok;
+    }
+    match state_index::<M>(states, *slot) {
+        Some(i) => {
+            *states[i] = snapshot;
+            Status::Ok
+        }
+        None => instance.refuse(
+            name,
+            "*FMUstate is neither NULL nor an FMU state of this instance",
+        ),
+    }
+}
+
+const NOT_OURS: &str = "FMUstate is NULL or not an FMU state of this instance";
+
+pub unsafe fn fmi2GetFMUstate<M: Model>(c: Fmi2Component, state: *mut *mut c_void) -> Fmi2Status {
+    const NAME: &str = "GetFMUstate";
+    unsafe {
+        with_states::<M>(c, Call::GetFmuState, NAME, |instance, states| {
+            let snapshot = instance.snapshot();
+            store_state(instance, states, NAME, state, snapshot)
+        })
+    }
+}
+
+pub unsafe fn fmi2SetFMUstate<M: Model>(c: Fmi2Component, state: *mut c_void) -> Fmi2Status {
+    const NAME: &str = "SetFMUstate";
+    unsafe {
+        with_states::<M>(
+            c,
+            Call::SetFmuState,
+            NAME,
+            |instance, states| match state_index::<M>(states, state) {
+                Some(i) => instance.restore(&states[i]),
+                None => instance.refuse(NAME, NOT_OURS),
+            },
+        )
+    }
+}
+
+pub unsafe fn fmi2FreeFMUstate<M: Model>(c: Fmi2Component, state: *mut *mut c_void) -> Fmi2Status {
+    const NAME: &str = "FreeFMUstate";
+    unsafe {
+        with_states::<M>(c, Call::FreeFmuState, NAME, |instance, states| {
+            // NULL, or a pointer to NULL: nothing to free.
+            let Some(slot) = state.as_mut() else {
+                return Status::Ok;
+            };
+            if slot.is_null() {
+                return Status::Ok;
+            }
+            match state_index::<M>(states, *slot) {
+                Some(i) => {
+                    states.swap_remove(i);
+                    *slot = std::ptr::null_mut();
+                    Status::Ok
+                }
+                None => instance.refuse(NAME, "*FMUstate is not an FMU state of this instance"),
+            }
+        })
+    }
+}
+
+pub unsafe fn fmi2SerializedFMUstateSize<M: Model>(
+    c: Fmi2Component,
+    state: *mut c_void,
+    size: *mut usize,
+) -> Fmi2Status {
+    const NAME: &str = "SerializedFMUstateSize";
+    unsafe {
+        with_states::<M>(c, Call::SerializedFmuStateSize, NAME, |instance, states| {
+            let (Some(i), Some(size)) = (state_index::<M>(states, state), size.as_mut()) else {
+                return instance.refuse(
+                    NAME,
+                    "size is NULL, or FMUstate is not an FMU state of this instance",
+                );
+            };
+            *size = states[i].to_bytes::<M>().len();
+            Status::Ok
+        })
+    }
+}
+
+pub unsafe fn fmi2SerializeFMUstate<M: Model>(
+    c: Fmi2Component,
+    state: *mut c_void,
+    bytes: *mut c_char,
+    size: usize,
+) -> Fmi2Status {
+    const NAME: &str = "SerializeFMUstate";
+    unsafe {
+        with_states::<M>(c, Call::SerializeFmuState, NAME, |instance, states| {
+            let Some(i) = state_index::<M>(states, state) else {
+                return instance.refuse(NAME, NOT_OURS);
+            };
+            let serialized = states[i].to_bytes::<M>();
+            if size < serialized.len() {
+                return instance.refuse(
+                    NAME,
+                    &format!(
+                        "buffer of {size} bytes is smaller than the state's {} bytes",
+                        serialized.len()
+                    ),
+                );
+            }
+            let out = try_status!(output_slice(
+                instance,
+                NAME,
+                "serializedState[]",
+                bytes as *mut u8,
+                serialized.len()
+            ));
+            out.copy_from_slice(&serialized);
+            Status::Ok
+        })
+    }
+}
+
+pub unsafe fn fmi2DeSerializeFMUstate<M: Model>(
+    c: Fmi2Component,
+    bytes: *const c_char,
+    size: usize,
+    state: *mut *mut c_void,
+) -> Fmi2Status {
+    const NAME: &str = "DeSerializeFMUstate";
+    unsafe {
+        with_states::<M>(c, Call::DeserializeFmuState, NAME, |instance, states| {
+            let bytes = try_status!(input_slice(
+                instance,
+                NAME,
+                "serializedState[]",
+                bytes as *const u8,
+                size
+            ));
+            match FmuState::from_bytes::<M>(bytes) {
+                Ok(snapshot) => store_state(instance, states, NAME, state, snapshot),
+                Err(e) => instance.refuse(NAME, &e.describe::<M>()),
+            }
+        })
+    }
+}
+
+pub unsafe fn fmi2SetRealInputDerivatives<M: Model>(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    order: *const c_int,
+    value: *const f64,
+) -> Fmi2Status {
+    const NAME: &str = "SetRealInputDerivatives";
+    unsafe {
+        with_instance::<M>(c, Call::SetRealInputDerivatives, NAME, |instance| {
+            let vrs = try_status!(input_slice(instance, NAME, "vr[]", vr, nvr));
+            let orders = try_status!(input_slice(instance, NAME, "order[]", order, nvr));
+            let values = try_status!(input_slice(instance, NAME, "value[]", value, nvr));
+            instance.set_input_derivatives(vrs, orders, values)
+        })
+    }
+}
+
+pub unsafe fn fmi2GetRealOutputDerivatives<M: Model>(
+    c: Fmi2Component,
+    vr: *const Fmi2ValueReference,
+    nvr: usize,
+    order: *const c_int,
+    value: *mut f64,
+) -> Fmi2Status {
+    const NAME: &str = "GetRealOutputDerivatives";
+    unsafe {
+        with_instance::<M>(c, Call::GetRealOutputDerivatives, NAME, |instance| {
+            let vrs = try_status!(input_slice(instance, NAME, "vr[]", vr, nvr));
+            let orders = try_status!(input_slice(instance, NAME, "order[]", order, nvr));
+            let values = try_status!(output_slice(instance, NAME, "value[]", value, nvr));
+            instance.get_output_derivatives(vrs, orders, values)
+        })
+    }
+}
+
+/// Emits the FMI 2.0 Co-Simulation `extern "C"` symbols for model type `$model` (a
+/// [`Model`](crate::model::Model)), each calling this module's function of the same name: put
+/// it, once, in the model's cdylib. The `unsafe` it expands to is this crate's, so the model's
+/// crate can keep `#![forbid(unsafe_code)]`.
+#[macro_export]
+macro_rules! export_fmi2 {
+    ($model:ty) => {
+        pub use $crate::fmi2::{
+            CallbackFunctions, Fmi2Boolean, Fmi2Component, Fmi2Status, Fmi2String,
+            Fmi2ValueReference,
+        };
+
+        #[unsafe(no_mangle)]
+        pub extern "C" fn fmi2GetTypesPlatform() -> *const ::std::ffi::c_char {
+            $crate::fmi2::fmi2GetTypesPlatform()
+        }
+
+        #[unsafe(no_mangle)]
+        pub extern "C" fn fmi2GetVersion() -> *const ::std::ffi::c_char {
+            $crate::fmi2::fmi2GetVersion()
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2Instantiate(
+            instance_name: $crate::fmi2::Fmi2String,
+            fmu_type: ::std::ffi::c_int,
+            fmu_guid: $crate::fmi2::Fmi2String,
+            fmu_resource_location: $crate::fmi2::Fmi2String,
+            functions: *const $crate::fmi2::CallbackFunctions,
+            visible: $crate::fmi2::Fmi2Boolean,
+            logging_on: $crate::fmi2::Fmi2Boolean,
+        ) -> $crate::fmi2::Fmi2Component {
+            unsafe {
+                $crate::fmi2::fmi2Instantiate::<$model>(
+                    instance_name,
+                    fmu_type,
+                    fmu_guid,
+                    fmu_resource_location,
+                    functions,
+                    visible,
+                    logging_on,
+                )
+            }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2FreeInstance(c: $crate::fmi2::Fmi2Component) {
+            unsafe { $crate::fmi2::fmi2FreeInstance::<$model>(c) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2SetDebugLogging(
+            c: $crate::fmi2::Fmi2Component,
+            logging_on: $crate::fmi2::Fmi2Boolean,
+            n_categories: usize,
+            categories: *const $crate::fmi2::Fmi2String,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe {
+                $crate::fmi2::fmi2SetDebugLogging::<$model>(c, logging_on, n_categories, categories)
+            }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2SetupExperiment(
+            c: $crate::fmi2::Fmi2Component,
+            tolerance_defined: $crate::fmi2::Fmi2Boolean,
+            tolerance: f64,
+            start_time: f64,
+            stop_time_defined: $crate::fmi2::Fmi2Boolean,
+            stop_time: f64,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe {
+                $crate::fmi2::fmi2SetupExperiment::<$model>(
+                    c,
+                    tolerance_defined,
+                    tolerance,
+                    start_time,
+                    stop_time_defined,
+                    stop_time,
+                )
+            }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2EnterInitializationMode(
+            c: $crate::fmi2::Fmi2Component,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2EnterInitializationMode::<$model>(c) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2ExitInitializationMode(
+            c: $crate::fmi2::Fmi2Component,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2ExitInitializationMode::<$model>(c) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2Terminate(
+            c: $crate::fmi2::Fmi2Component,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2Terminate::<$model>(c) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2Reset(
+            c: $crate::fmi2::Fmi2Component,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2Reset::<$model>(c) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2GetReal(
+            c: $crate::fmi2::Fmi2Component,
+            vr: *const $crate::fmi2::Fmi2ValueReference,
+            nvr: usize,
+            value: *mut f64,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2GetReal::<$model>(c, vr, nvr, value) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2GetInteger(
+            c: $crate::fmi2::Fmi2Component,
+            vr: *const $crate::fmi2::Fmi2ValueReference,
+            nvr: usize,
+            value: *mut ::std::ffi::c_int,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2GetInteger::<$model>(c, vr, nvr, value) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2GetBoolean(
+            c: $crate::fmi2::Fmi2Component,
+            vr: *const $crate::fmi2::Fmi2ValueReference,
+            nvr: usize,
+            value: *mut $crate::fmi2::Fmi2Boolean,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2GetBoolean::<$model>(c, vr, nvr, value) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2GetString(
+            c: $crate::fmi2::Fmi2Component,
+            vr: *const $crate::fmi2::Fmi2ValueReference,
+            nvr: usize,
+            value: *mut $crate::fmi2::Fmi2String,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2GetString::<$model>(c, vr, nvr, value) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2SetReal(
+            c: $crate::fmi2::Fmi2Component,
+            vr: *const $crate::fmi2::Fmi2ValueReference,
+            nvr: usize,
+            value: *const f64,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2SetReal::<$model>(c, vr, nvr, value) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2DoStep(
+            c: $crate::fmi2::Fmi2Component,
+            current_communication_point: f64,
+            communication_step_size: f64,
+            no_set_fmu_state_prior_to_current_point: $crate::fmi2::Fmi2Boolean,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe {
+                $crate::fmi2::fmi2DoStep::<$model>(
+                    c,
+                    current_communication_point,
+                    communication_step_size,
+                    no_set_fmu_state_prior_to_current_point,
+                )
+            }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2GetStatus(
+            c: $crate::fmi2::Fmi2Component,
+            kind: ::std::ffi::c_int,
+            value: *mut $crate::fmi2::Fmi2Status,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2GetStatus::<$model>(c, kind, value) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2GetRealStatus(
+            c: $crate::fmi2::Fmi2Component,
+            kind: ::std::ffi::c_int,
+            value: *mut f64,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2GetRealStatus::<$model>(c, kind, value) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2GetIntegerStatus(
+            c: $crate::fmi2::Fmi2Component,
+            kind: ::std::ffi::c_int,
+            value: *mut ::std::ffi::c_int,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2GetIntegerStatus::<$model>(c, kind, value) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2GetBooleanStatus(
+            c: $crate::fmi2::Fmi2Component,
+            kind: ::std::ffi::c_int,
+            value: *mut $crate::fmi2::Fmi2Boolean,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2GetBooleanStatus::<$model>(c, kind, value) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2GetStringStatus(
+            c: $crate::fmi2::Fmi2Component,
+            kind: ::std::ffi::c_int,
+            value: *mut $crate::fmi2::Fmi2String,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2GetStringStatus::<$model>(c, kind, value) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2GetFMUstate(
+            c: $crate::fmi2::Fmi2Component,
+            state: *mut *mut ::std::ffi::c_void,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2GetFMUstate::<$model>(c, state) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2SetFMUstate(
+            c: $crate::fmi2::Fmi2Component,
+            state: *mut ::std::ffi::c_void,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2SetFMUstate::<$model>(c, state) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2FreeFMUstate(
+            c: $crate::fmi2::Fmi2Component,
+            state: *mut *mut ::std::ffi::c_void,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2FreeFMUstate::<$model>(c, state) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+            c: $crate::fmi2::Fmi2Component,
+            state: *mut ::std::ffi::c_void,
+            size: *mut usize,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2SerializedFMUstateSize::<$model>(c, state, size) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2SerializeFMUstate(
+            c: $crate::fmi2::Fmi2Component,
+            state: *mut ::std::ffi::c_void,
+            bytes: *mut ::std::ffi::c_char,
+            size: usize,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2SerializeFMUstate::<$model>(c, state, bytes, size) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+            c: $crate::fmi2::Fmi2Component,
+            bytes: *const ::std::ffi::c_char,
+            size: usize,
+            state: *mut *mut ::std::ffi::c_void,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2DeSerializeFMUstate::<$model>(c, bytes, size, state) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+            c: $crate::fmi2::Fmi2Component,
+            vr: *const $crate::fmi2::Fmi2ValueReference,
+            nvr: usize,
+            order: *const ::std::ffi::c_int,
+            value: *const f64,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2SetRealInputDerivatives::<$model>(c, vr, nvr, order, value) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+            c: $crate::fmi2::Fmi2Component,
+            vr: *const $crate::fmi2::Fmi2ValueReference,
+            nvr: usize,
+            order: *const ::std::ffi::c_int,
+            value: *mut f64,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe {
+                $crate::fmi2::fmi2GetRealOutputDerivatives::<$model>(c, vr, nvr, order, value)
+            }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2SetInteger(
+            c: $crate::fmi2::Fmi2Component,
+            vr: *const $crate::fmi2::Fmi2ValueReference,
+            nvr: usize,
+            value: *const ::std::ffi::c_int,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2SetInteger::<$model>(c, vr, nvr, value) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2SetBoolean(
+            c: $crate::fmi2::Fmi2Component,
+            vr: *const $crate::fmi2::Fmi2ValueReference,
+            nvr: usize,
+            value: *const $crate::fmi2::Fmi2Boolean,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2SetBoolean::<$model>(c, vr, nvr, value) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2SetString(
+            c: $crate::fmi2::Fmi2Component,
+            vr: *const $crate::fmi2::Fmi2ValueReference,
+            nvr: usize,
+            value: *const $crate::fmi2::Fmi2String,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2SetString::<$model>(c, vr, nvr, value) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+            c: $crate::fmi2::Fmi2Component,
+            unknowns: *const $crate::fmi2::Fmi2ValueReference,
+            n_unknowns: usize,
+            knowns: *const $crate::fmi2::Fmi2ValueReference,
+            n_knowns: usize,
+            dv_known: *const f64,
+            dv_unknown: *mut f64,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe {
+                $crate::fmi2::fmi2GetDirectionalDerivative::<$model>(
+                    c, unknowns, n_unknowns, knowns, n_knowns, dv_known, dv_unknown,
+                )
+            }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2CancelStep(
+            c: $crate::fmi2::Fmi2Component,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2CancelStep::<$model>(c) }
+        }
+    };
+}
+
+#[cfg(test)]
+mod tests {
+    use super::resource_path;
+    use std::path::PathBuf;
+
+    #[test]
+    fn resource_locations_in_every_file_uri_form() {
+        // RFC 8089 forms that importers send (FMI 2.0 section 2.1.5 asks for a file URI).
+        for uri in [
+            "file:///tmp/a%20b/",
+            "file:/tmp/a%20b/",
+            "file://localhost/tmp/a%20b/",
+        ] {
+            assert_eq!(resource_path(uri), Ok(PathBuf::from("/tmp/a b/")), "{uri}");
+        }
+        assert_eq!(
+            resource_path("file:///opt/fmu/resources"),
+            Ok(PathBuf::from("/opt/fmu/resources"))
+        );
+        assert!(resource_path("http://example.org/x").is_err());
+        assert!(resource_path("file://server/share").is_err());
+        assert!(resource_path("file:///tmp/%zz").is_err());
+    }
+}

@@ -1,0 +1,631 @@
+//! One instance of a model, independent of the FMI version: its phase, clock, input
+//! derivatives, logging and FMU states around the model's physics. An ABI module translates C
+//! calls into these methods after checking the call sequence with its own phase table; every
+//! refusal is logged here with a message that names the call.
+
+use crate::description::{Causality, ModelDescription, Variability, VariableKind};
+use crate::log::{Category, LogFilter, Logger, Silent, Status};
+use crate::model::{EventSink, Flow, Model, SetReals, StepError};
+use crate::state::FmuState;
+
+/// Where the instance is in its life cycle (FMI 2.0 section 4.2.4; FMI 3.0 has these and
+/// more). A bit each, so that an ABI module's allowed-phase masks are unions.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(u16)]
+pub enum Phase {
+    Instantiated = 1 << 0,
+    InitializationMode = 1 << 1,
+    StepComplete = 1 << 2,
+    StepInProgress = 1 << 3,
+    StepFailed = 1 << 4,
+    StepCanceled = 1 << 5,
+    Terminated = 1 << 6,
+    Error = 1 << 7,
+    Fatal = 1 << 8,
+}
+
+impl Phase {
+    /// Every phase, in bit order.
+    pub const ALL: [Phase; 9] = [
+        Phase::Instantiated,
+        Phase::InitializationMode,
+        Phase::StepComplete,
+        Phase::StepInProgress,
+        Phase::StepFailed,
+        Phase::StepCanceled,
+        Phase::Terminated,
+        Phase::Error,
+        Phase::Fatal,
+    ];
+
+    /// Whether initialization is over (the model's motion exists).
+    pub fn started(self) -> bool {
+        !matches!(self, Phase::Instantiated | Phase::InitializationMode)
+    }
+}
+
+/// Communication points agree when they differ by less than this fraction of the step (plus a
+/// few ulps): masters compute their time as `start + n h` or by summing steps.
+const TIME_TOLERANCE: f64 = 1e-6;
+
+/// Time as `base + steps * step`: exact for a constant step, rebased when the step changes, so
+/// it never accumulates rounding over a run.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Clock {
+    base: f64,
+    step: f64,
+    steps: u64,
+}
+
+impl Clock {
+    fn at(start: f64) -> Self {
+        Clock {
+            base: start,
+            step: 0.0,
+            steps: 0,
+        }
+    }
+
+    #[inline]
+    fn now(&self) -> f64 {
+        self.base + self.steps as f64 * self.step
+    }
+
+    #[inline]
+    fn advance(&mut self, h: f64) {
+        if h != self.step {
+            *self = Clock {
+                base: self.now(),
+                step: h,
+                steps: 0,
+            };
+        }
+        self.steps += 1;
+    }
+
+    /// Whether `t` names the same instant as `now` for a step `h`.
+    #[inline]
+    fn matches(now: f64, t: f64, h: f64) -> bool {
+        (t - now).abs() <= TIME_TOLERANCE * h + 4.0 * f64::EPSILON * now.abs().max(t.abs())
+    }
+}
+
+/// The event sink of one call: event lines to the logger when the filter lets them through.
+struct Events<'a> {
+    logger: &'a dyn Logger,
+    logging: bool,
+}
+
+impl EventSink for Events<'_> {
+    fn logging(&self) -> bool {
+        self.logging
+    }
+    fn log(&mut self, message: &str) {
+        if self.logging {
+            self.logger
+                .log(Status::Ok, Category::Events.name(), message);
+        }
+    }
+    fn event(&mut self, _time: f64) -> Flow {
+        Flow::Continue
+    }
+}
+
+/// One instance of model `M`.
+pub struct Instance<M: Model> {
+    /// Prefix of the API's function names in messages ("fmi2").
+    api: &'static str,
+    phase: Phase,
+    logger: Box<dyn Logger>,
+    filter: LogFilter,
+    /// First time derivatives of the Real inputs over the next step, by input slot.
+    input_slopes: Box<[f64]>,
+    start_time: f64,
+    stop_time: Option<f64>,
+    clock: Clock,
+    model: M,
+}
+
+impl<M: Model> Instance<M> {
+    /// A new instance with start values, in phase Instantiated.
+    pub fn new(api: &'static str, logger: Box<dyn Logger>, logging_on: bool) -> Self {
+        let d = M::description();
+        Instance {
+            api,
+            phase: Phase::Instantiated,
+            logger,
+            filter: LogFilter::new(logging_on),
+            input_slopes: d.real_inputs().map(|_| 0.0).collect(),
+            start_time: d.default_experiment.start_time,
+            stop_time: None,
+            clock: Clock::at(d.default_experiment.start_time),
+            model: M::new(),
+        }
+    }
+
+    fn description(&self) -> &'static ModelDescription {
+        M::description()
+    }
+
+    pub fn phase(&self) -> Phase {
+        self.phase
+    }
+
+    /// The model, for reading (tests, diagnostics).
+    pub fn model(&self) -> &M {
+        &self.model
+    }
+
+    /// The instance's simulated time.
+    pub fn time(&self) -> f64 {
+        self.clock.now()
+    }
+
+    /// Logs `message` when the filter lets it through.
+    pub fn log(&self, status: Status, category: Category, message: &str) {
+        if self.filter.passes(status, category) {
+            self.logger.log(status, category.name(), message);
+        }
+    }
+
+    /// Logs an error about `call` and returns [`Status::Error`].
+    #[cold]
+    pub fn refuse(&self, call: &str, message: &str) -> Status {
+        self.log(
+            Status::Error,
+            Category::StatusError,
+            &format!("{}{call}: {message}", self.api),
+        );
+        Status::Error
+    }
+
+    /// A panic or other unrecoverable failure: the instance can only be freed.
+    #[cold]
+    pub fn fail(&mut self, call: &str, message: &str) -> Status {
+        self.phase = Phase::Fatal;
+        self.log(
+            Status::Fatal,
+            Category::StatusError,
+            &format!("{}{call}: {message}", self.api),
+        );
+        Status::Fatal
+    }
+
+    /// Refuses `name`, not allowed in the current phase by the ABI's table.
+    #[cold]
+    pub fn refuse_out_of_sequence(&self, name: &str) -> Status {
+        if self.phase == Phase::Fatal {
+            self.refuse(name, "the instance failed fatally and can only be freed")
+        } else {
+            self.refuse(name, &format!("not allowed in phase {:?}", self.phase))
+        }
+    }
+
+    pub fn set_debug_logging(&mut self, logging_on: bool, categories: &[&str]) -> Status {
+        let declared = self.description().log_categories;
+        match self.filter.set(logging_on, categories, declared) {
+            Ok(()) => Status::Ok,
+            Err(name) => self.refuse(
+                "SetDebugLogging",
+                &format!(
+                    "unknown log category \"{name}\" (declared: {})",
+                    declared.iter().map(|c| c.0).collect::<Vec<_>>().join(", ")
+                ),
+            ),
+        }
+    }
+
+    pub fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Status {
+        if !start.is_finite() {
+            return self.refuse(
+                "SetupExperiment",
+                &format!("startTime {start} is not finite"),
+            );
+        }
+        if let Some(stop) = stop
+            && (stop.is_nan() || stop < start)
+        {
+            return self.refuse(
+                "SetupExperiment",
+                &format!("stopTime {stop} is before startTime {start}"),
+            );
+        }
+        self.start_time = start;
+        self.stop_time = stop;
+        self.clock = Clock::at(start);
+        Status::Ok
+    }
+
+    pub fn enter_initialization(&mut self) -> Status {
+        self.phase = Phase::InitializationMode;
+        self.model.enter_initialization();
+        Status::Ok
+    }
+
+    pub fn exit_initialization(&mut self) -> Status {
+        let start = self.start_time;
+        let mut events = Events {
+            logger: &*self.logger,
+            logging: self.filter.passes(Status::Ok, Category::Events),
+        };
+        match self.model.exit_initialization(start, &mut events) {
+            Ok(()) => {
+                self.clock = Clock::at(start);
+                self.phase = Phase::StepComplete;
+                Status::Ok
+            }
+            Err(e) => self.refuse("ExitInitializationMode", &e),
+        }
+    }
+
+    pub fn terminate(&mut self) -> Status {
+        self.phase = Phase::Terminated;
+        Status::Ok
+    }
+
+    /// Back to the state after instantiation, every variable at its start value; the log
+    /// settings are kept.
+    pub fn reset(&mut self) -> Status {
+        let fresh = Instance::new(self.api, Box::new(Silent), false);
+        let logger = std::mem::replace(&mut self.logger, fresh.logger);
+        let filter = self.filter;
+        *self = Instance {
+            logger,
+            filter,
+            ..fresh
+        };
+        Status::Ok
+    }
+
+    /// Reads variables of one type through `read`, refusing unknown value references.
+    #[inline]
+    fn get<T>(
+        &mut self,
+        name: &str,
+        kind: &str,
+        vrs: &[u32],
+        values: &mut [T],
+        read: impl Fn(&M, u32) -> Option<T>,
+    ) -> Status {
+        self.model.refresh_outputs();
+        for (vr, value) in vrs.iter().zip(values.iter_mut()) {
+            match read(&self.model, *vr) {
+                Some(v) => *value = v,
+                None => {
+                    return self.refuse(
+                        name,
+                        &format!("no {kind} variable has value reference {vr}"),
+                    );
+                }
+            }
+        }
+        Status::Ok
+    }
+
+    pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Status {
+        let status = self.get("GetReal", "Real", vrs, values, M::real);
+        // Never hand out a non-finite number as fine (loads near the overflow limit can make
+        // the start state or the outputs of the current inputs overflow).
+        if status == Status::Ok && !values.iter().all(|v| v.is_finite()) {
+            return self.refuse_non_finite(vrs, values);
+        }
+        status
+    }
+
+    #[cold]
+    fn refuse_non_finite(&self, vrs: &[u32], values: &[f64]) -> Status {
+        let vr = vrs
+            .iter()
+            .zip(values)
+            .find(|(_, v)| !v.is_finite())
+            .map_or(0, |(vr, _)| *vr);
+        let name = self.description().variable(vr).map_or("?", |v| v.name);
+        self.refuse(
+            "GetReal",
+            &format!("{name} is not finite for the current inputs and parameters (loads near the overflow limit)"),
+        )
+    }
+
+    pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Status {
+        self.get("GetInteger", "Integer", vrs, values, M::integer)
+    }
+
+    pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Status {
+        self.get("GetBoolean", "Boolean", vrs, values, M::boolean)
+    }
+
+    /// Variables without a settable Real: every value reference is refused by name.
+    pub fn refuse_set(&self, name: &str, kind: &str, vrs: &[u32]) -> Status {
+        match vrs.first() {
+            None => Status::Ok,
+            Some(vr) => match self.description().variable(*vr) {
+                Some(v) => self.refuse(
+                    name,
+                    &format!("{} ({:?}) cannot be set as {kind}", v.name, v.kind),
+                ),
+                None => self.refuse(
+                    name,
+                    &format!("no {kind} variable has value reference {vr}"),
+                ),
+            },
+        }
+    }
+
+    /// Sets Real inputs and parameters. All or nothing: a refused value leaves every stored
+    /// value as it was.
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
+        const CALL: &str = "SetReal";
+        let d = self.description();
+        let started = self.phase.started();
+        let mut parameters = false;
+        for (&vr, &value) in vrs.iter().zip(values) {
+            let Some(variable) = d.variable(vr).filter(|v| v.kind == VariableKind::Real) else {
+                return self.refuse(CALL, &format!("no Real variable has value reference {vr}"));
+            };
+            match (variable.causality, variable.variability) {
+                (Causality::Output, _) => {
+                    return self.refuse(
+                        CALL,
+                        &format!("{} is an output and cannot be set", variable.name),
+                    );
+                }
+                (Causality::Parameter, Variability::Fixed) if started => {
+                    return self.refuse(
+                        CALL,
+                        &format!(
+                            "{} is a fixed parameter: set it before {}ExitInitializationMode",
+                            variable.name, self.api
+                        ),
+                    );
+                }
+                (Causality::Parameter, _) => parameters = true,
+                _ => {}
+            }
+            if !value.is_finite() {
+                return self.refuse(
+                    CALL,
+                    &format!("{} = {value} is not finite; value unchanged", variable.name),
+                );
+            }
+        }
+        let n = vrs.len().min(values.len());
+        match self.model.set_reals(
+            &vrs[..n],
+            &values[..n],
+            SetReals {
+                started,
+                parameters,
+            },
+        ) {
+            Ok(None) => Status::Ok,
+            Ok(Some(warning)) => {
+                self.log(
+                    Status::Warning,
+                    Category::StatusWarning,
+                    &format!("{}{CALL}: {warning}", self.api),
+                );
+                Status::Warning
+            }
+            Err(e) => self.refuse(CALL, &format!("{e}; values unchanged")),
+        }
+    }
+
+    /// Advances from `t` by `h`.
+    pub fn do_step(&mut self, t: f64, h: f64) -> Status {
+        const CALL: &str = "DoStep";
+        if !(h > 0.0 && h.is_finite()) {
+            return self.refuse(
+                CALL,
+                &format!("communicationStepSize {h} must be finite and > 0"),
+            );
+        }
+        let now = self.clock.now();
+        if !t.is_finite() || !Clock::matches(now, t, h) {
+            return self.refuse(
+                CALL,
+                &format!("currentCommunicationPoint {t} is not the FMU's current time {now}"),
+            );
+        }
+        if let Some(stop) = self.stop_time
+            && now + h > stop
+            && !Clock::matches(stop, now + h, h)
+        {
+            return self.refuse(
+                CALL,
+                &format!("the step to {} would pass stopTime {stop}", now + h),
+            );
+        }
+        if h != self.clock.step
+            && self.clock.steps > 0
+            && !self
+                .description()
+                .capabilities
+                .can_handle_variable_communication_step_size
+        {
+            return self.refuse(
+                CALL,
+                &format!(
+                    "communicationStepSize {h} differs from the previous {}: canHandleVariableCommunicationStepSize is false in the modelDescription",
+                    self.clock.step
+                ),
+            );
+        }
+        let mut events = Events {
+            logger: &*self.logger,
+            logging: self.filter.passes(Status::Ok, Category::Events),
+        };
+        match self.model.do_step(now, h, &self.input_slopes, &mut events) {
+            Ok(()) => {
+                self.clock.advance(h);
+                Status::Ok
+            }
+            Err(StepError::Failed(e)) => {
+                self.phase = Phase::Error;
+                self.refuse(
+                    CALL,
+                    &format!("step from t = {now} by {h} s failed: {e}; state kept at t = {now}"),
+                )
+            }
+            Err(StepError::Fatal(e)) => self.fail(CALL, &e),
+        }
+    }
+
+    /// `SetRealInputDerivatives`: first derivatives of Real inputs; all or nothing.
+    pub fn set_input_derivatives(&mut self, vrs: &[u32], orders: &[i32], values: &[f64]) -> Status {
+        const CALL: &str = "SetRealInputDerivatives";
+        let d = self.description();
+        if !d.capabilities.can_interpolate_inputs {
+            return self.refuse(
+                CALL,
+                "canInterpolateInputs is false in the modelDescription",
+            );
+        }
+        let mut slopes = self.input_slopes.clone();
+        for ((&vr, &order), &value) in vrs.iter().zip(orders).zip(values) {
+            let Some(variable) = d.variable(vr).filter(|_| d.is_real_input(vr)) else {
+                return self.refuse(CALL, &format!("value reference {vr} is not a Real input"));
+            };
+            if order != 1 {
+                return self.refuse(
+                    CALL,
+                    &format!(
+                        "{}: derivative order {order} is not supported (only 1)",
+                        variable.name
+                    ),
+                );
+            }
+            if !value.is_finite() {
+                return self.refuse(
+                    CALL,
+                    &format!("d/dt {} = {value} is not finite; unchanged", variable.name),
+                );
+            }
+            slopes[variable.slot as usize] = value;
+        }
+        self.input_slopes = slopes;
+        self.model.input_derivatives_changed();
+        Status::Ok
+    }
+
+    /// `GetRealOutputDerivatives`: time derivatives of continuous Real outputs now.
+    pub fn get_output_derivatives(
+        &mut self,
+        vrs: &[u32],
+        orders: &[i32],
+        values: &mut [f64],
+    ) -> Status {
+        const CALL: &str = "GetRealOutputDerivatives";
+        let d = self.description();
+        let max = d.capabilities.max_output_derivative_order;
+        if max == 0 {
+            return self.refuse(
+                CALL,
+                "maxOutputDerivativeOrder is 0 in the modelDescription",
+            );
+        }
+        if !self.phase.started() {
+            return self.refuse(CALL, "no motion yet");
+        }
+        for (&vr, &order) in vrs.iter().zip(orders) {
+            if !(1..=max as i32).contains(&order) {
+                let supported = if max == 1 {
+                    "only 1".to_string()
+                } else {
+                    format!("1 to {max}")
+                };
+                return self.refuse(
+                    CALL,
+                    &format!("derivative order {order} is not supported ({supported})"),
+                );
+            }
+            let continuous_real_output = d.variable(vr).is_some_and(|v| {
+                v.causality == Causality::Output
+                    && v.kind == VariableKind::Real
+                    && v.variability == Variability::Continuous
+            });
+            if !continuous_real_output {
+                return self.refuse(
+                    CALL,
+                    &format!("value reference {vr} is not a continuous Real output"),
+                );
+            }
+        }
+        let n = vrs.len().min(values.len());
+        if let Err(e) =
+            self.model
+                .output_derivatives(&vrs[..n], &mut values[..n], &self.input_slopes)
+        {
+            return self.refuse(CALL, &e);
+        }
+        if let Some((vr, _)) = vrs.iter().zip(values.iter()).find(|(_, v)| !v.is_finite()) {
+            let name = d.variable(*vr).map_or("?", |v| v.name);
+            return self.refuse(
+                CALL,
+                &format!("d/dt {name} is not finite for the current inputs (loads near the overflow limit)"),
+            );
+        }
+        Status::Ok
+    }
+
+    /// `GetFMUstate`: everything that evolves or was set.
+    pub fn snapshot(&self) -> FmuState<M::Payload> {
+        FmuState {
+            phase: self.phase,
+            start_time: self.start_time,
+            stop_time: self.stop_time,
+            clock: (self.clock.base, self.clock.step, self.clock.steps),
+            reals: self
+                .description()
+                .settable_reals()
+                .map(|v| {
+                    let value = self.model.real(v.value_reference).unwrap_or(0.0);
+                    let slope = if v.causality == Causality::Input {
+                        self.input_slopes[v.slot as usize]
+                    } else {
+                        0.0
+                    };
+                    (v.value_reference, value, slope)
+                })
+                .collect(),
+            payload: self.model.payload(),
+        }
+    }
+
+    /// `SetFMUstate`: back to a snapshot of this model (checked when it was read).
+    pub fn restore(&mut self, state: &FmuState<M::Payload>) -> Status {
+        const CALL: &str = "SetFMUstate";
+        let d = self.description();
+        let mut slopes = self.input_slopes.clone();
+        let mut values = Vec::with_capacity(state.reals.len());
+        for &(vr, value, slope) in &state.reals {
+            let Some(variable) = d
+                .variable(vr)
+                .filter(|v| v.kind == VariableKind::Real && v.causality != Causality::Output)
+            else {
+                return self.refuse(
+                    CALL,
+                    &format!("the state names unknown value reference {vr}"),
+                );
+            };
+            if variable.causality == Causality::Input {
+                slopes[variable.slot as usize] = slope;
+            }
+            values.push((vr, value));
+        }
+        if let Err(e) = self.model.restore(&values, &state.payload) {
+            return self.refuse(CALL, &e);
+        }
+        self.input_slopes = slopes;
+        self.phase = state.phase;
+        self.start_time = state.start_time;
+        self.stop_time = state.stop_time;
+        let (base, step, steps) = state.clock;
+        self.clock = Clock { base, step, steps };
+        Status::Ok
+    }
+
+    /// `LastSuccessfulTime`: the time of the last completed step.
+    pub fn last_successful_time(&self) -> f64 {
+        self.clock.now()
+    }
+}

@@ -1,0 +1,30 @@
+//! A generic FMI 2.0 Co-Simulation layer. A model implements one trait, [`Model`]: start
+//! values, get/set of its variables, initialization, `do_step`, optionally output derivatives,
+//! its FMU-state payload and its event log lines. The layer owns everything else:
+//!
+//! - [`description`]: the model's modelDescription.xml as `fmi-codegen` generates it;
+//! - [`instance`]: the FMI-version-independent instance: phases, clock and time rules, input
+//!   derivatives, argument checks of values, logging, FMU states;
+//! - [`state`]: the FMU-state envelope and its byte format around the model's payload;
+//! - [`fmi2`]: the FMI 2.0 C ABI and its call-sequence table, the only place with `unsafe`;
+//!   [`export_fmi2!`] emits a model's `extern "C"` symbols.
+//!
+//! An FMI 3.0 ABI module would sit beside `fmi2` on the same instance and model trait: the
+//! model reports events inside a step through [`EventSink::event`], which can ask it to return
+//! early ([`Flow::Stop`]).
+
+pub mod description;
+pub mod fmi2;
+pub mod instance;
+pub mod log;
+pub mod model;
+pub mod state;
+
+pub use description::{
+    Capabilities, Causality, DefaultExperiment, ModelDescription, Variability, VariableInfo,
+    VariableKind,
+};
+pub use instance::{Instance, Phase};
+pub use log::{Category, LogFilter, Logger, Silent, Status};
+pub use model::{EventSink, Flow, Model, SetReals, StepError};
+pub use state::{FmuState, Reader, SnapshotError};

@@ -1,0 +1,141 @@
+//! Status codes and logging, independent of the FMI version: the ABI module supplies a
+//! [`Logger`] that forwards to the importer's callback.
+
+/// Status of a call, ordered by severity (the FMI 2.0 and 3.0 codes share this order).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Status {
+    Ok,
+    Warning,
+    Discard,
+    Error,
+    Fatal,
+}
+
+/// Where messages go: the importer's logger callback, through the ABI module.
+pub trait Logger: Send {
+    fn log(&self, status: Status, category: &str, message: &str);
+}
+
+/// A logger that drops everything (no callback given).
+pub struct Silent;
+
+impl Logger for Silent {
+    fn log(&self, _: Status, _: &str, _: &str) {}
+}
+
+/// The categories the layer writes to; every model's XML declares them (fmi-codegen checks).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Category {
+    Events,
+    StatusWarning,
+    StatusError,
+}
+
+impl Category {
+    pub fn name(self) -> &'static str {
+        match self {
+            Category::Events => "logEvents",
+            Category::StatusWarning => "logStatusWarning",
+            Category::StatusError => "logStatusError",
+        }
+    }
+
+    /// The category a message of this status belongs to by default.
+    pub fn of(status: Status) -> Category {
+        match status {
+            Status::Ok => Category::Events,
+            Status::Warning | Status::Discard => Category::StatusWarning,
+            Status::Error | Status::Fatal => Category::StatusError,
+        }
+    }
+}
+
+/// The FMI's name for "every category"; it selects all even where the XML does not declare it.
+const LOG_ALL: &str = "logAll";
+
+/// Which messages reach the logger. Messages that explain a non-OK status always do, so that a
+/// refused call is never silent; debug messages (events) only when logging is on for them.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LogFilter {
+    logging_on: bool,
+    /// The layer's categories enabled, a bit per [`Category`].
+    enabled: u8,
+}
+
+const ALL: u8 = 0b111;
+
+impl LogFilter {
+    pub fn new(logging_on: bool) -> Self {
+        LogFilter {
+            logging_on,
+            enabled: ALL,
+        }
+    }
+
+    /// `fmi2SetDebugLogging`: an empty list selects every category. Names the XML does not
+    /// declare (in `declared`) are refused (returned) and nothing changes.
+    pub fn set<'a>(
+        &mut self,
+        logging_on: bool,
+        categories: &[&'a str],
+        declared: &[(&str, &str)],
+    ) -> Result<(), &'a str> {
+        let mut enabled = if categories.is_empty() { ALL } else { 0 };
+        for &name in categories {
+            if !declared.iter().any(|(n, _)| *n == name) {
+                return Err(name);
+            }
+            enabled |= match name {
+                LOG_ALL => ALL,
+                "logEvents" => 1 << Category::Events as u8,
+                "logStatusWarning" => 1 << Category::StatusWarning as u8,
+                "logStatusError" => 1 << Category::StatusError as u8,
+                // A category of the model's own: declared, nothing of the layer's in it.
+                _ => 0,
+            };
+        }
+        *self = LogFilter {
+            logging_on,
+            enabled,
+        };
+        Ok(())
+    }
+
+    #[inline]
+    pub fn passes(&self, status: Status, category: Category) -> bool {
+        status > Status::Ok || (self.logging_on && self.enabled & (1 << category as u8) != 0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const DECLARED: &[(&str, &str)] = &[
+        ("logEvents", ""),
+        ("logStatusWarning", ""),
+        ("logStatusError", ""),
+        ("logAll", ""),
+    ];
+
+    #[test]
+    fn filter_selects_categories_and_refuses_unknown_names() {
+        let mut f = LogFilter::new(false);
+        assert!(!f.passes(Status::Ok, Category::Events));
+        assert!(f.passes(Status::Error, Category::StatusError));
+        f.set(true, &["logStatusError"], DECLARED).unwrap();
+        assert!(!f.passes(Status::Ok, Category::Events));
+        f.set(true, &["logEvents"], DECLARED).unwrap();
+        assert!(f.passes(Status::Ok, Category::Events));
+        assert_eq!(
+            f.set(true, &["logEvents", "nonsense"], DECLARED),
+            Err("nonsense")
+        );
+        assert!(
+            f.passes(Status::Ok, Category::Events),
+            "a refused call changes nothing"
+        );
+        // Only the XML's names count (FMI 2.0 section 2.1.5: categories are the XML's).
+        assert_eq!(f.set(true, &["logAll"], &DECLARED[..3]), Err("logAll"));
+    }
+}
