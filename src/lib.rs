@@ -4,11 +4,30 @@
 //! Layers, each depending only on those above it:
 //! - [`physics`]: parameters, equations of motion, friction law, modal analysis;
 //! - [`solver`]: exact propagation between switches and location of the switches;
-//! - [`instance`]: the FMI-version-independent instance (variables, state machine, logging);
-//! - `fmi2`: the FMI 2.0 C ABI, the only place with `unsafe`.
+//! - [`model`]: the model for the generic FMI layer (`fmi-layer`): its variables, snapshot
+//!   payload and log texts;
+//! - [`fmi2`]: the FMI 2.0 C ABI, emitted by `fmi_layer::export_fmi2!` (all `unsafe` is the
+//!   layer's).
 
-pub mod fmi2;
-pub mod instance;
+#![forbid(unsafe_code)]
+
+pub mod model;
 pub mod model_description;
 pub mod physics;
 pub mod solver;
+
+/// The FMI 2.0 Co-Simulation exports of the BrakeGroan FMU.
+pub mod fmi2 {
+    fmi_layer::export_fmi2!(crate::model::BrakeGroanModel);
+}
+
+/// The layer's instance and logging types, for this model.
+pub mod instance {
+    pub use fmi_layer::fmi2::{Call, CallSequence};
+    pub use fmi_layer::{Category, Logger, Phase, Silent, SnapshotError, Status};
+
+    /// One BrakeGroan instance.
+    pub type Instance = fmi_layer::Instance<crate::model::BrakeGroanModel>;
+    /// An FMU state of BrakeGroan.
+    pub type Snapshot = fmi_layer::FmuState<crate::model::Payload>;
+}
