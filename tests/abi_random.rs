@@ -32,19 +32,16 @@
 
 #![allow(dead_code, clippy::missing_safety_doc)]
 
-use brakegroan::fmi2::{self as fmi, CallbackFunctions, Fmi2Component};
-use brakegroan::model_description::{self as md, vr};
+#[path = "common/mod.rs"]
+mod common;
+
+use brakegroan::model_description::vr;
 use brakegroan::physics::{self, Parameters};
 use brakegroan::solver::MAX_PIECES_PER_STEP;
+pub use common::{Callbacks, DISCARD, ERROR, FATAL, Log, Message, OK, WARNING, crc32, fix_crc};
+use common::{Fmi2Component, fmi, md};
 use std::ffi::{CStr, c_char, c_int, c_void};
-use std::sync::Mutex;
 use std::time::{Duration, Instant};
-
-pub const OK: c_int = 0;
-pub const WARNING: c_int = 1;
-pub const DISCARD: c_int = 2;
-pub const ERROR: c_int = 3;
-pub const FATAL: c_int = 4;
 
 // ------------------------------------------------------------------------------------------
 // Entropy: fuzzer bytes, or an endless seeded generator.
@@ -97,150 +94,6 @@ impl Entropy<'_> {
 
     pub fn exhausted(&self) -> bool {
         matches!(self, Entropy::Bytes(b) if b.is_empty())
-    }
-}
-
-// ------------------------------------------------------------------------------------------
-// Callbacks and a recording logger.
-
-/// One message as the FMU sent it.
-#[derive(Clone, Debug)]
-pub struct Message {
-    pub instance: String,
-    pub status: c_int,
-    pub category: String,
-    pub text: String,
-    /// The format string was exactly "%s" (the text came as its one argument).
-    pub literal_format: bool,
-}
-
-#[derive(Default)]
-pub struct Log(pub Mutex<Vec<Message>>);
-
-/// `fmi2CallbackFunctions` (the crate's own struct has private fields; same layout).
-#[repr(C)]
-pub struct Callbacks {
-    pub logger: Option<LoggerFn>,
-    pub allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
-    pub free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
-    pub step_finished: Option<unsafe extern "C" fn(*mut c_void, c_int)>,
-    pub component_environment: *mut c_void,
-}
-
-/// The logger, received with its first variadic argument as a sixth parameter: the FMU always
-/// passes the format "%s" and one string (checked). On x86_64 and AArch64 Linux a variadic call
-/// passes these six pointer/int arguments in the same registers as a non-variadic one.
-pub type LoggerFn = unsafe extern "C" fn(
-    *mut c_void,
-    *const c_char,
-    c_int,
-    *const c_char,
-    *const c_char,
-    *const c_char,
-);
-
-unsafe fn lossy(s: *const c_char) -> String {
-    if s.is_null() {
-        "(NULL)".into()
-    } else {
-        unsafe { CStr::from_ptr(s) }.to_string_lossy().into_owned()
-    }
-}
-
-pub unsafe extern "C" fn record(
-    env: *mut c_void,
-    instance: *const c_char,
-    status: c_int,
-    category: *const c_char,
-    format: *const c_char,
-    arg: *const c_char,
-) {
-    // SAFETY: env is the `Log` given at instantiation; strings are the FMU's C strings.
-    unsafe {
-        let literal_format = !format.is_null() && CStr::from_ptr(format) == c"%s";
-        let text = if literal_format {
-            lossy(arg)
-        } else {
-            lossy(format)
-        };
-        let message = Message {
-            instance: lossy(instance),
-            status,
-            category: lossy(category),
-            text,
-            literal_format,
-        };
-        if let Some(log) = (env as *const Log).as_ref() {
-            log.0
-                .lock()
-                .unwrap_or_else(|e| e.into_inner())
-                .push(message);
-        }
-    }
-}
-
-impl Callbacks {
-    pub fn recording(log: &Log) -> Box<Callbacks> {
-        Box::new(Callbacks {
-            logger: Some(record),
-            allocate_memory: Some(libc_calloc),
-            free_memory: Some(libc_free),
-            step_finished: None,
-            component_environment: log as *const Log as *mut c_void,
-        })
-    }
-
-    pub fn without_logger() -> Box<Callbacks> {
-        Box::new(Callbacks {
-            logger: None,
-            allocate_memory: None,
-            free_memory: None,
-            step_finished: None,
-            component_environment: std::ptr::null_mut(),
-        })
-    }
-
-    pub fn as_ptr(&self) -> *const CallbackFunctions {
-        self as *const Callbacks as *const CallbackFunctions
-    }
-}
-
-unsafe extern "C" fn libc_calloc(n: usize, size: usize) -> *mut c_void {
-    unsafe { libc::calloc(n, size) }
-}
-
-unsafe extern "C" fn libc_free(p: *mut c_void) {
-    unsafe { libc::free(p) }
-}
-
-mod libc {
-    use std::ffi::c_void;
-    unsafe extern "C" {
-        pub fn calloc(n: usize, size: usize) -> *mut c_void;
-        pub fn free(p: *mut c_void);
-    }
-}
-
-// ------------------------------------------------------------------------------------------
-// FMU-state bytes: the format's CRC, so that mutated states can get past the checksum.
-
-pub fn crc32(bytes: &[u8]) -> u32 {
-    let mut crc = !0u32;
-    for &b in bytes {
-        crc ^= b as u32;
-        for _ in 0..8 {
-            crc = (crc >> 1) ^ (0xEDB8_8320 & (crc & 1).wrapping_neg());
-        }
-    }
-    !crc
-}
-
-/// Rewrites the trailing CRC-32 of a serialized state after its other bytes were changed.
-pub fn fix_crc(bytes: &mut [u8]) {
-    if bytes.len() >= 16 {
-        let n = bytes.len() - 4;
-        let crc = crc32(&bytes[..n]);
-        bytes[n..].copy_from_slice(&crc.to_le_bytes());
     }
 }
 

@@ -12,22 +12,16 @@
 
 #![allow(clippy::missing_safety_doc)]
 
-use brakegroan::fmi2::{self as fmi, CallbackFunctions, Fmi2Component};
-use brakegroan::model_description::{self as md, vr};
+mod common;
+
+use brakegroan::model_description::vr;
 use brakegroan::physics::{self, Parameters};
 use brakegroan::solver::MAX_SWITCHES_PER_PIECE;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
-use std::ffi::{CStr, CString, c_char, c_int, c_void};
+use common::alloc::retained_by;
+use common::*;
+use std::ffi::{CStr, c_char, c_int, c_void};
 use std::ptr::{null, null_mut};
-use std::sync::Mutex;
 use std::time::{Duration, Instant};
-
-const OK: c_int = 0;
-const WARNING: c_int = 1;
-const DISCARD: c_int = 2;
-const ERROR: c_int = 3;
-const FATAL: c_int = 4;
 
 use md::group::{INPUTS, REAL_OUTPUTS as OUTPUTS};
 /// (value reference, name) of every parameter.
@@ -49,266 +43,8 @@ const PARAMETERS: [(u32, &str); 15] = [
     (vr::MU_K, "mu_k"),
 ];
 
-// ------------------------------------------------------------------------------------------
-// Per-thread allocation accounting (for what fmi2FreeInstance releases).
-
-struct Counting;
-
-thread_local! {
-    static LIVE_BYTES: Cell<isize> = const { Cell::new(0) };
-}
-
-fn account(delta: isize) {
-    let _ = LIVE_BYTES.try_with(|b| b.set(b.get() + delta));
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        account(layout.size() as isize);
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        account(layout.size() as isize);
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        account(new_size as isize - layout.size() as isize);
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        account(-(layout.size() as isize));
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
-
-/// Bytes this thread allocated and did not free while `f` ran.
-fn retained_by(f: impl FnOnce()) -> isize {
-    let before = LIVE_BYTES.with(|b| b.get());
-    f();
-    LIVE_BYTES.with(|b| b.get()) - before
-}
-
-// ------------------------------------------------------------------------------------------
-// An importer: callbacks with a recording logger, and one instance.
-
-#[derive(Clone, Debug)]
-struct Message {
-    instance: String,
-    status: c_int,
-    category: String,
-    text: String,
-}
-
-#[derive(Default)]
-struct Log(Mutex<Vec<Message>>);
-
-/// `fmi2CallbackFunctions` (same layout as the crate's, whose fields are private).
-#[repr(C)]
-struct Callbacks {
-    logger: Option<LoggerFn>,
-    allocate_memory: Option<unsafe extern "C" fn(usize, usize) -> *mut c_void>,
-    free_memory: Option<unsafe extern "C" fn(*mut c_void)>,
-    step_finished: Option<unsafe extern "C" fn(*mut c_void, c_int)>,
-    component_environment: *mut c_void,
-}
-
-/// The logger with its first variadic argument received as a sixth parameter: the FMU sends
-/// the format "%s" and one string (checked below). On x86_64 and AArch64 Linux the registers of
-/// such a variadic call are those of the non-variadic one.
-type LoggerFn = unsafe extern "C" fn(
-    *mut c_void,
-    *const c_char,
-    c_int,
-    *const c_char,
-    *const c_char,
-    *const c_char,
-);
-
-unsafe fn lossy(s: *const c_char) -> String {
-    if s.is_null() {
-        "(NULL)".into()
-    } else {
-        unsafe { CStr::from_ptr(s) }.to_string_lossy().into_owned()
-    }
-}
-
-unsafe extern "C" fn record(
-    env: *mut c_void,
-    instance: *const c_char,
-    status: c_int,
-    category: *const c_char,
-    format: *const c_char,
-    arg: *const c_char,
-) {
-    unsafe {
-        assert!(
-            !format.is_null() && CStr::from_ptr(format) == c"%s",
-            "the FMU must log with the format \"%s\""
-        );
-        let message = Message {
-            instance: lossy(instance),
-            status,
-            category: lossy(category),
-            text: lossy(arg),
-        };
-        if let Some(log) = (env as *const Log).as_ref() {
-            log.0
-                .lock()
-                .unwrap_or_else(|e| e.into_inner())
-                .push(message);
-        }
-    }
-}
-
-impl Callbacks {
-    fn recording(log: &Log) -> Box<Callbacks> {
-        Box::new(Callbacks {
-            logger: Some(record),
-            allocate_memory: None,
-            free_memory: None,
-            step_finished: None,
-            component_environment: log as *const Log as *mut c_void,
-        })
-    }
-
-    fn as_ptr(&self) -> *const CallbackFunctions {
-        self as *const Callbacks as *const CallbackFunctions
-    }
-}
-
-fn guid() -> CString {
-    CString::new(md::GUID).unwrap()
-}
-
-/// One instance and its log; freed on drop.
-struct Fmu {
-    c: Fmi2Component,
-    log: Box<Log>,
-    _callbacks: Box<Callbacks>,
-}
-
-impl Fmu {
-    fn new() -> Fmu {
-        Fmu::with_resource(Some(c"file:///tmp/"))
-    }
-
-    fn with_resource(resource: Option<&CStr>) -> Fmu {
-        let log = Box::<Log>::default();
-        let callbacks = Callbacks::recording(&log);
-        let c = unsafe {
-            fmi::fmi2Instantiate(
-                c"robust".as_ptr(),
-                1,
-                guid().as_ptr(),
-                resource.map_or(null(), |r| r.as_ptr()),
-                callbacks.as_ptr(),
-                0,
-                0,
-            )
-        };
-        assert!(!c.is_null(), "fmi2Instantiate: {:?}", log.0.lock().unwrap());
-        Fmu {
-            c,
-            log,
-            _callbacks: callbacks,
-        }
-    }
-
-    /// Instantiated, set up (start 0, no stop time) and initialized with `inputs`.
-    fn running(inputs: [f64; 3]) -> Fmu {
-        Fmu::running_with(inputs, &[])
-    }
-
-    fn running_with(inputs: [f64; 3], parameters: &[(u32, f64)]) -> Fmu {
-        let fmu = Fmu::new();
-        fmu.ok(fmu.setup());
-        for &(vr, value) in parameters {
-            fmu.ok(fmu.set(&[vr], &[value]));
-        }
-        fmu.ok(unsafe { fmi::fmi2EnterInitializationMode(fmu.c) });
-        let s = fmu.set(&INPUTS, &inputs);
-        assert!(s == OK || s == WARNING, "{s}: {:?}", fmu.messages());
-        fmu.ok(unsafe { fmi::fmi2ExitInitializationMode(fmu.c) });
-        fmu
-    }
-
-    fn setup(&self) -> c_int {
-        unsafe { fmi::fmi2SetupExperiment(self.c, 0, 0.0, 0.0, 0, 0.0) }
-    }
-
-    fn ok(&self, status: c_int) {
-        assert_eq!(status, OK, "messages: {:#?}", self.messages());
-    }
-
-    fn set(&self, vrs: &[u32], values: &[f64]) -> c_int {
-        assert_eq!(vrs.len(), values.len());
-        unsafe { fmi::fmi2SetReal(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
-    }
-
-    fn get(&self, vrs: &[u32]) -> Vec<f64> {
-        let mut values = vec![f64::NAN; vrs.len()];
-        let s = unsafe { fmi::fmi2GetReal(self.c, vrs.as_ptr(), vrs.len(), values.as_mut_ptr()) };
-        self.ok(s);
-        values
-    }
-
-    fn step(&self, t: f64, h: f64) -> c_int {
-        unsafe { fmi::fmi2DoStep(self.c, t, h, 1) }
-    }
-
-    fn messages(&self) -> Vec<Message> {
-        self.log.0.lock().unwrap().clone()
-    }
-
-    fn take_messages(&self) -> Vec<Message> {
-        std::mem::take(&mut *self.log.0.lock().unwrap())
-    }
-
-    /// The state now, serialized (and the state freed).
-    fn serialized(&self) -> Vec<u8> {
-        let mut s = null_mut();
-        let mut size = 0;
-        unsafe {
-            self.ok(fmi::fmi2GetFMUstate(self.c, &mut s));
-            self.ok(fmi::fmi2SerializedFMUstateSize(self.c, s, &mut size));
-            let mut bytes = vec![0u8; size];
-            self.ok(fmi::fmi2SerializeFMUstate(
-                self.c,
-                s,
-                bytes.as_mut_ptr() as *mut c_char,
-                size,
-            ));
-            self.ok(fmi::fmi2FreeFMUstate(self.c, &mut s));
-            bytes
-        }
-    }
-}
-
-impl Drop for Fmu {
-    fn drop(&mut self) {
-        unsafe { fmi::fmi2FreeInstance(self.c) };
-    }
-}
-
-/// The last message, which must explain a refusal: status, logStatusError, and `words` in it.
-fn assert_refused(fmu: &Fmu, status: c_int, what: &str, words: &[&str]) {
-    let messages = fmu.take_messages();
-    assert_eq!(status, ERROR, "{what}: status; messages {messages:#?}");
-    let m = messages
-        .iter()
-        .rev()
-        .find(|m| m.status == ERROR)
-        .unwrap_or_else(|| panic!("{what}: refused without a message"));
-    assert_eq!(m.category, "logStatusError", "{what}: {m:?}");
-    assert_eq!(m.instance, "robust", "{what}: {m:?}");
-    assert!(m.text.starts_with("fmi2"), "{what}: {m:?}");
-    for w in words {
-        assert!(m.text.contains(w), "{what}: {w:?} not in {:?}", m.text);
-    }
-}
+static GLOBAL: common::alloc::Counting = common::alloc::Counting;
 
 fn slip_line() -> f64 {
     physics::slip_line(&Parameters::AUTOMATIC, 76.8, 0.0)
@@ -1683,18 +1419,6 @@ fn output_derivatives_never_return_nan() {
 /// Offset of the phase byte in the state format (header 12, GUID length u16, GUID).
 fn phase_offset() -> usize {
     12 + 2 + md::GUID.len()
-}
-
-fn fix_crc(bytes: &mut [u8]) {
-    let n = bytes.len() - 4;
-    let mut crc = !0u32;
-    for &b in &bytes[..n] {
-        crc ^= b as u32;
-        for _ in 0..8 {
-            crc = (crc >> 1) ^ (0xEDB8_8320 & (crc & 1).wrapping_neg());
-        }
-    }
-    bytes[n..].copy_from_slice(&(!crc).to_le_bytes());
 }
 
 /// Robustness of the state format: fmi2DeSerializeFMUstate checks magic, version, length, CRC
