@@ -13,6 +13,8 @@ pub struct BrakeGroanModel {
     inputs: Inputs,
     parameters: Parameters,
     outputs: Outputs,
+    /// `outputs`' Reals by slot, for the layer's reads.
+    output_reals: [f64; md::REAL_OUTPUT_COUNT],
     outputs_stale: bool,
     integrator: Option<Integrator>,
     lifted_pads_reported: bool,
@@ -117,6 +119,14 @@ fn report(events: &mut dyn EventSink, time: f64, switch: &Switch) {
 }
 
 impl BrakeGroanModel {
+    /// The outputs to show until the inputs or the motion change.
+    #[inline]
+    fn show(&mut self, outputs: Outputs) {
+        self.outputs = outputs;
+        self.output_reals = outputs.reals();
+        self.outputs_stale = false;
+    }
+
     /// The loads over the next step: the inputs and their derivatives.
     fn ramp(&self, input_slopes: &[f64]) -> LoadRamp {
         LoadRamp {
@@ -139,6 +149,7 @@ impl Model for BrakeGroanModel {
             inputs: Inputs::default(),
             parameters: md::start_parameters(),
             outputs: Outputs::default(),
+            output_reals: Outputs::default().reals(),
             outputs_stale: true,
             integrator: None,
             lifted_pads_reported: false,
@@ -152,7 +163,7 @@ impl Model for BrakeGroanModel {
             return;
         }
         let loads = loads(&self.inputs);
-        self.outputs = match &self.integrator {
+        let shown = match &self.integrator {
             // Inputs set since the last step may already break a stick: show the contact that
             // holds now (the next step switches at its start), so outputs never show a stick
             // carrying more than the breakaway torque.
@@ -170,7 +181,12 @@ impl Model for BrakeGroanModel {
             }
             None => Outputs::default(),
         };
-        self.outputs_stale = false;
+        self.show(shown);
+    }
+
+    #[inline]
+    fn real_outputs(&self) -> Option<&[f64]> {
+        Some(&self.output_reals)
     }
 
     #[inline]
@@ -258,7 +274,11 @@ impl Model for BrakeGroanModel {
         input_slopes: &[f64],
         events: &mut dyn EventSink,
     ) -> Result<(), StepError> {
-        let ramp = self.ramp(input_slopes);
+        let slopes = Inputs::from_slots(input_slopes);
+        let ramp = LoadRamp {
+            start: loads(&self.inputs),
+            slope: loads(&slopes),
+        };
         let Some(integrator) = self.integrator.as_mut() else {
             return Err(StepError::Fatal("stepping without an integrator".into()));
         };
@@ -266,7 +286,7 @@ impl Model for BrakeGroanModel {
         let result = integrator.step(&ramp, h, &mut |s| report(events, now + s.offset, &s));
         // Inputs move along their derivatives: the end of this step is where the next begins,
         // unless the master sets new values.
-        let inputs = self.inputs.advanced(&Inputs::from_slots(input_slopes), h);
+        let inputs = self.inputs.advanced(&slopes, h);
         let result = result.map_err(|e| e.to_string()).and_then(|()| {
             if let Some(name) = inputs.first_non_finite() {
                 return Err(format!(
@@ -284,8 +304,7 @@ impl Model for BrakeGroanModel {
         match result {
             Ok(end) => {
                 self.inputs = inputs;
-                self.outputs = end;
-                self.outputs_stale = false;
+                self.show(end);
                 Ok(())
             }
             Err(e) => {

@@ -426,6 +426,23 @@ fn generate(d: &Description, xml_path: &str, parameters: &str) -> String {
         index.len()
     )
     .unwrap();
+    // The Real outputs' slots by value reference: the layer reads them from the model's array.
+    let mut slot_of = vec![u16::MAX; largest as usize + 1];
+    for (slot, v) in d
+        .variables
+        .iter()
+        .filter(|v| v.causality == "output" && v.kind == Kind::Real)
+        .enumerate()
+    {
+        slot_of[v.value_reference as usize] = slot as u16;
+    }
+    writeln!(
+        w,
+        "/// Slot of each Real output by value reference; `u16::MAX` for other references.\n\
+         pub static REAL_OUTPUT_SLOT: [u16; {}] = {slot_of:?};",
+        slot_of.len()
+    )
+    .unwrap();
     writeln!(
         w,
         "/// Index into [`VARIABLES`] of the variable with value reference `vr`.\n\
@@ -454,7 +471,8 @@ fn generate(d: &Description, xml_path: &str, parameters: &str) -> String {
          can_get_and_set_fmu_state: {},\n        \
          can_serialize_fmu_state: {},\n        \
          provides_directional_derivative: {},\n    }},\n    \
-         variables: VARIABLES,\n    variable_index: &VARIABLE_INDEX,\n}};",
+         variables: VARIABLES,\n    variable_index: &VARIABLE_INDEX,\n    \
+         real_output_slot: &REAL_OUTPUT_SLOT,\n}};",
         d.default_start,
         d.default_stop,
         d.default_step,
@@ -530,6 +548,19 @@ fn generate(d: &Description, xml_path: &str, parameters: &str) -> String {
         writeln!(w, "    pub {}: {},", snake_case(&v.name), rust_type(v.kind)).unwrap();
     }
     writeln!(w, "}}").unwrap();
+    let real_outputs: Vec<String> = by("output")
+        .filter(|v| v.kind == Kind::Real)
+        .map(|v| format!("self.{}", snake_case(&v.name)))
+        .collect();
+    writeln!(
+        w,
+        "/// The number of Real outputs.\npub const REAL_OUTPUT_COUNT: usize = {};\n\
+         impl Outputs {{\n    /// The Real outputs by slot (XML order), for the layer's reads.\n    \
+         #[inline]\n    pub fn reals(&self) -> [f64; REAL_OUTPUT_COUNT] {{\n        [{}]\n    }}\n}}",
+        real_outputs.len(),
+        real_outputs.join(", ")
+    )
+    .unwrap();
     for (holder, causality) in [("Inputs", "input"), ("Outputs", "output")] {
         writeln!(
             w,
@@ -693,6 +724,7 @@ mod tests {
         // Absent flags default to false (FMI 2.0 section 4.3.1).
         assert!(code.contains("can_handle_variable_communication_step_size: false"));
         assert!(code.contains("pub static VARIABLE_INDEX: [u16; 8] = [65535, 65535, 65535, 1, 65535, 65535, 65535, 0];"));
+        assert!(code.contains("pub static REAL_OUTPUT_SLOT: [u16; 8] = [65535, 65535, 65535, 0, 65535, 65535, 65535, 65535];"));
     }
 
     #[test]

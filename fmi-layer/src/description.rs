@@ -76,6 +76,8 @@ pub struct ModelDescription {
     pub variables: &'static [VariableInfo],
     /// Index into `variables` by value reference, `u16::MAX` for none (dense: O(1) lookup).
     pub variable_index: &'static [u16],
+    /// Slot of each Real output by value reference, `u16::MAX` for others (dense).
+    pub real_output_slot: &'static [u16],
 }
 
 /// The index in a dense `table` of value reference `vr`.

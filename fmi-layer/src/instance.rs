@@ -303,13 +303,34 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Status {
-        let status = self.get("GetReal", "Real", vrs, values, M::real);
+        self.model.refresh_outputs();
+        let slots = self.description().real_output_slot;
+        let outputs = self.model.real_outputs().unwrap_or(&[]);
+        let mut finite = true;
+        // Outputs from the model's array by slot; inputs and parameters through `real`.
+        for (&vr, value) in vrs.iter().zip(values.iter_mut()) {
+            let slot = slots.get(vr as usize).map_or(usize::MAX, |&s| s as usize);
+            let v = match outputs.get(slot) {
+                Some(&v) => v,
+                None => match self.model.real(vr) {
+                    Some(v) => v,
+                    None => {
+                        return self.refuse(
+                            "GetReal",
+                            &format!("no Real variable has value reference {vr}"),
+                        );
+                    }
+                },
+            };
+            finite &= v.is_finite();
+            *value = v;
+        }
         // Never hand out a non-finite number as fine (loads near the overflow limit can make
         // the start state or the outputs of the current inputs overflow).
-        if status == Status::Ok && !values.iter().all(|v| v.is_finite()) {
+        if !finite {
             return self.refuse_non_finite(vrs, values);
         }
-        status
+        Status::Ok
     }
 
     #[cold]

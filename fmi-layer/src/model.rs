@@ -62,6 +62,13 @@ pub trait Model: Send + Sized + 'static {
     /// Called before every get call: recompute outputs if anything changed.
     fn refresh_outputs(&mut self) {}
 
+    /// The Real outputs by slot (XML order), current after [`Model::refresh_outputs`]: the
+    /// layer reads outputs from it without a call per value. `None`: every value through
+    /// [`Model::real`].
+    fn real_outputs(&self) -> Option<&[f64]> {
+        None
+    }
+
     /// The value of Real variable `vr`; `None` if no Real variable has it.
     fn real(&self, vr: u32) -> Option<f64>;
     /// The value of Integer variable `vr`; `None` if no Integer variable has it.

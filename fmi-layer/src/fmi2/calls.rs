@@ -64,6 +64,7 @@ pub enum Call {
 
 impl Call {
     /// The phases in which the call is allowed.
+    #[inline]
     pub const fn allowed(self) -> u16 {
         match self {
             Call::SetDebugLogging => ALIVE | StepInProgress as u16,
@@ -91,6 +92,7 @@ impl Call {
     }
 
     /// Whether the call is allowed in `phase`.
+    #[inline]
     pub const fn allowed_in(self, phase: Phase) -> bool {
         self.allowed() & phase as u16 != 0
     }
