@@ -360,9 +360,9 @@ impl Model for BrakeGroanModel {
         }
     }
 
-    fn restore(&mut self, values: &[(u32, f64)], payload: &Payload) -> Result<(), String> {
+    fn restore(&mut self, reals: &[(u32, f64, f64)], payload: &Payload) -> Result<(), String> {
         let (mut inputs, mut parameters) = (self.inputs, self.parameters);
-        for &(vr, value) in values {
+        for &(vr, value, _) in reals {
             *md::real_slot(&mut inputs, &mut parameters, vr)
                 .ok_or_else(|| format!("the state names unknown value reference {vr}"))? = value;
         }

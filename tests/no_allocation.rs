@@ -5,7 +5,7 @@
 //! step, while the allocations of this thread are counted. Also prints the in-memory sizes of an
 //! instance and its integrator.
 
-use brakegroan::instance::{Instance, Silent, Status};
+use brakegroan::instance::{Instance, Silent, Snapshot, Status};
 use brakegroan::physics::{self, Parameters};
 use brakegroan::solver::Integrator;
 
@@ -78,6 +78,53 @@ fn steady_state_steps_do_not_allocate() {
         allocations, 0,
         "{allocations} heap allocations in 20000 steps with {switches} switches"
     );
+}
+
+/// One step of the paper scenario with the force's derivative set, after restoring `saved`.
+fn interpolated_step(instance: &mut Instance, k: u64, saved: Option<&Snapshot>) {
+    let h = 1e-4;
+    let t = k as f64 * h;
+    let rate = (paper_force(t + h) - paper_force(t)) / h;
+    assert_eq!(instance.set_real(&[FORCE], &[paper_force(t)]), Status::Ok);
+    assert_eq!(
+        instance.set_input_derivatives(&[FORCE], &[1], &[rate]),
+        Status::Ok
+    );
+    if let Some(saved) = saved {
+        assert_eq!(instance.restore(saved), Status::Ok);
+    }
+    assert_eq!(instance.do_step(t, h), Status::Ok);
+}
+
+/// Masters that interpolate inputs set a derivative before every step, and some restore a
+/// saved state before a step to retry it: neither allocates once warmed up.
+#[test]
+fn steps_with_input_derivatives_and_state_restores_do_not_allocate() {
+    let mut instance = Instance::new("fmi2", Box::new(Silent), false);
+    assert_eq!(instance.setup_experiment(0.0, None), Status::Ok);
+    assert_eq!(instance.enter_initialization(), Status::Ok);
+    assert_eq!(instance.set_real(&[FORCE], &[paper_force(0.0)]), Status::Ok);
+    assert_eq!(instance.exit_initialization(), Status::Ok);
+    for k in 0..20_000 {
+        interpolated_step(&mut instance, k, None);
+    }
+    let allocations = allocations_in(|| {
+        for k in 20_000..22_000 {
+            interpolated_step(&mut instance, k, None);
+        }
+    });
+    assert_eq!(
+        allocations, 0,
+        "{allocations} allocations with input derivatives"
+    );
+    // Saved once, restored before every step: each retries the step from t = 2.2 s.
+    let saved = instance.snapshot();
+    let allocations = allocations_in(|| {
+        for _ in 0..2_000 {
+            interpolated_step(&mut instance, 22_000, Some(&saved));
+        }
+    });
+    assert_eq!(allocations, 0, "{allocations} allocations with restores");
 }
 
 #[test]

@@ -501,7 +501,7 @@ impl<M: Model> Instance<M> {
                 "canInterpolateInputs is false in the modelDescription",
             );
         }
-        let mut slopes = self.input_slopes.clone();
+        // Every value checked before any is stored: all or nothing, without a copy.
         for ((&vr, &order), &value) in vrs.iter().zip(orders).zip(values) {
             let Some(variable) = d.variable(vr).filter(|_| d.is_real_input(vr)) else {
                 return self.refuse(CALL, &format!("value reference {vr} is not a Real input"));
@@ -521,9 +521,12 @@ impl<M: Model> Instance<M> {
                     &format!("d/dt {} = {value} is not finite; unchanged", variable.name),
                 );
             }
-            slopes[variable.slot as usize] = value;
         }
-        self.input_slopes = slopes;
+        for ((&vr, _), &value) in vrs.iter().zip(orders).zip(values) {
+            if let Some(variable) = d.variable(vr) {
+                self.input_slopes[variable.slot as usize] = value;
+            }
+        }
         self.model.input_derivatives_changed();
         Status::Ok
     }
@@ -616,27 +619,25 @@ impl<M: Model> Instance<M> {
     pub fn restore(&mut self, state: &FmuState<M::Payload>) -> Status {
         const CALL: &str = "SetFMUstate";
         let d = self.description();
-        let mut slopes = self.input_slopes.clone();
-        let mut values = Vec::with_capacity(state.reals.len());
-        for &(vr, value, slope) in &state.reals {
-            let Some(variable) = d
+        for &(vr, _, _) in &state.reals {
+            let settable = d
                 .variable(vr)
-                .filter(|v| v.kind == VariableKind::Real && v.causality != Causality::Output)
-            else {
+                .is_some_and(|v| v.kind == VariableKind::Real && v.causality != Causality::Output);
+            if !settable {
                 return self.refuse(
                     CALL,
                     &format!("the state names unknown value reference {vr}"),
                 );
-            };
-            if variable.causality == Causality::Input {
-                slopes[variable.slot as usize] = slope;
             }
-            values.push((vr, value));
         }
-        if let Err(e) = self.model.restore(&values, &state.payload) {
+        if let Err(e) = self.model.restore(&state.reals, &state.payload) {
             return self.refuse(CALL, &e);
         }
-        self.input_slopes = slopes;
+        for &(vr, _, slope) in &state.reals {
+            if let Some(v) = d.variable(vr).filter(|v| v.causality == Causality::Input) {
+                self.input_slopes[v.slot as usize] = slope;
+            }
+        }
         self.phase = state.phase;
         self.start_time = state.start_time;
         self.stop_time = state.stop_time;

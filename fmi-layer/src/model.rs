@@ -131,10 +131,15 @@ pub trait Model: Send + Sized + 'static {
     /// The model's part of a new FMU state.
     fn payload(&self) -> Self::Payload;
 
-    /// Restores settable values `(vr, value)` (every settable Real, XML order) and a payload.
-    /// All or nothing: `Err` leaves the model as it was.
-    fn restore(&mut self, values: &[(u32, f64)], payload: &Self::Payload) -> Result<(), String> {
-        let _ = (values, payload);
+    /// Restores the settable values of `reals` (every settable Real in XML order, as (value
+    /// reference, value, first time derivative): the derivatives are the layer's) and a
+    /// payload. All or nothing: `Err` leaves the model as it was.
+    fn restore(
+        &mut self,
+        reals: &[(u32, f64, f64)],
+        payload: &Self::Payload,
+    ) -> Result<(), String> {
+        let _ = (reals, payload);
         Err("the model cannot restore FMU states".into())
     }
 
