@@ -97,7 +97,7 @@ impl Entropy<'_> {
     }
 }
 
-/// The fields of a serialized state (format version 1, see src/instance/snapshot.rs) that the
+/// The fields of a serialized state (format version 1, see fmi-layer/src/state.rs) that the
 /// driver looks at; `None` if the bytes are too short.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Decoded {
