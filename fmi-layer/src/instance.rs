@@ -651,3 +651,171 @@ impl<M: Model> Instance<M> {
         self.clock.now()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    //! The layer with a minimal model that declares no optional capability: y' = u.
+    use super::*;
+    use crate::description::{Capabilities, DefaultExperiment, VariableInfo};
+    use crate::state::Reader;
+
+    const fn variable(
+        name: &'static str,
+        value_reference: u32,
+        causality: Causality,
+        variability: Variability,
+    ) -> VariableInfo {
+        VariableInfo {
+            name,
+            value_reference,
+            kind: VariableKind::Real,
+            causality,
+            variability,
+            unit: "1",
+            description: name,
+            start: "",
+            slot: 0,
+        }
+    }
+
+    static VARIABLES: [VariableInfo; 2] = [
+        variable("u", 0, Causality::Input, Variability::Continuous),
+        variable("y", 1, Causality::Output, Variability::Continuous),
+    ];
+
+    static DESCRIPTION: ModelDescription = ModelDescription {
+        guid: "{integrator}",
+        model_name: "Integrator",
+        model_identifier: "Integrator",
+        default_experiment: DefaultExperiment {
+            start_time: 0.0,
+            stop_time: 1.0,
+            step_size: 0.1,
+        },
+        log_categories: &[
+            ("logEvents", ""),
+            ("logStatusWarning", ""),
+            ("logStatusError", ""),
+        ],
+        capabilities: Capabilities {
+            can_handle_variable_communication_step_size: false,
+            can_interpolate_inputs: false,
+            max_output_derivative_order: 0,
+            can_get_and_set_fmu_state: false,
+            can_serialize_fmu_state: false,
+            provides_directional_derivative: false,
+        },
+        variables: &VARIABLES,
+        variable_index: &[0, 1],
+        real_output_slot: &[u16::MAX, 0],
+    };
+
+    struct Integrator {
+        u: f64,
+        y: f64,
+    }
+
+    impl Model for Integrator {
+        type Payload = ();
+        fn description() -> &'static ModelDescription {
+            &DESCRIPTION
+        }
+        fn new() -> Self {
+            Integrator { u: 0.0, y: 0.0 }
+        }
+        fn real(&self, vr: u32) -> Option<f64> {
+            [self.u, self.y].get(vr as usize).copied()
+        }
+        fn set_reals(
+            &mut self,
+            _: &[u32],
+            values: &[f64],
+            _: SetReals,
+        ) -> Result<Option<String>, String> {
+            self.u = values[values.len() - 1];
+            Ok(None)
+        }
+        fn exit_initialization(&mut self, _: f64, _: &mut dyn EventSink) -> Result<(), String> {
+            Ok(())
+        }
+        fn do_step(
+            &mut self,
+            _: f64,
+            h: f64,
+            _: &[f64],
+            _: &mut dyn EventSink,
+        ) -> Result<(), StepError> {
+            self.y += self.u * h;
+            Ok(())
+        }
+        fn payload(&self) {}
+        fn read_payload(_: &mut Reader, _: bool) -> Result<(), &'static str> {
+            Ok(())
+        }
+    }
+
+    type Messages = std::sync::Arc<std::sync::Mutex<Vec<String>>>;
+
+    struct Capture(Messages);
+
+    impl Logger for Capture {
+        fn log(&self, _: Status, _: &str, message: &str) {
+            self.0.lock().unwrap().push(message.to_string());
+        }
+    }
+
+    fn started() -> (Instance<Integrator>, Messages) {
+        let messages = Messages::default();
+        let mut i = Instance::new("fmi2", Box::new(Capture(messages.clone())), false);
+        assert_eq!(i.setup_experiment(0.0, None), Status::Ok);
+        assert_eq!(i.enter_initialization(), Status::Ok);
+        assert_eq!(i.set_real(&[0], &[2.0]), Status::Ok);
+        assert_eq!(i.exit_initialization(), Status::Ok);
+        (i, messages)
+    }
+
+    fn last(messages: &Messages) -> String {
+        messages.lock().unwrap().last().cloned().unwrap_or_default()
+    }
+
+    #[test]
+    fn undeclared_capabilities_are_refused_with_the_flag_and_the_function_named() {
+        // FMI 2.0 section 4.3.1: the capability flags say which functions the FMU supports.
+        let (mut i, m) = started();
+        assert_eq!(i.set_input_derivatives(&[0], &[1], &[1.0]), Status::Error);
+        assert_eq!(
+            last(&m),
+            "fmi2SetRealInputDerivatives: canInterpolateInputs is false in the modelDescription"
+        );
+        assert_eq!(
+            i.get_output_derivatives(&[1], &[1], &mut [0.0]),
+            Status::Error
+        );
+        assert_eq!(
+            last(&m),
+            "fmi2GetRealOutputDerivatives: maxOutputDerivativeOrder is 0 in the modelDescription"
+        );
+        assert_eq!(i.do_step(0.0, 0.1), Status::Ok);
+        assert_eq!(i.do_step(0.1, 0.2), Status::Error);
+        assert!(
+            last(&m).contains("canHandleVariableCommunicationStepSize is false"),
+            "{}",
+            last(&m)
+        );
+        // The refused step changed nothing: y = 2 * 0.1 from the one step taken.
+        let mut y = [0.0];
+        assert_eq!(i.get_real(&[1], &mut y), Status::Ok);
+        assert_eq!(y[0], 2.0 * 0.1);
+        assert_eq!(i.time(), 0.1);
+    }
+
+    #[test]
+    fn a_model_without_an_output_array_is_read_through_real() {
+        let (mut i, _) = started();
+        assert_eq!(i.do_step(0.0, 0.1), Status::Ok);
+        let mut values = [0.0; 2];
+        assert_eq!(i.get_real(&[0, 1], &mut values), Status::Ok);
+        assert_eq!(values, [2.0, 2.0 * 0.1]);
+        assert_eq!(i.get_real(&[7], &mut [0.0]), Status::Error);
+    }
+}
