@@ -15,6 +15,8 @@
 //! outputs, a braced GUID, and the log categories the layer writes to. Any violation stops the
 //! build with the variable named.
 
+#![forbid(unsafe_code)]
+
 use quick_xml::events::{BytesStart, Event};
 use quick_xml::{Reader, XmlVersion};
 use std::collections::BTreeSet;

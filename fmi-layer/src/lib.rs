@@ -13,7 +13,11 @@
 //! model reports events inside a step through [`EventSink::event`], which can ask it to return
 //! early ([`Flow::Stop`]).
 
+// Unsafe code is refused everywhere but in the C ABI module.
+#![deny(unsafe_code)]
+
 pub mod description;
+#[allow(unsafe_code)]
 pub mod fmi2;
 pub mod instance;
 pub mod log;
