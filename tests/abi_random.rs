@@ -38,6 +38,8 @@ mod common;
 use brakegroan::model_description::vr;
 use brakegroan::physics::{self, Parameters};
 use brakegroan::solver::MAX_PIECES_PER_STEP;
+// Public for the fuzz targets, which include this file and use only part of it.
+#[allow(unused_imports)]
 pub use common::{Callbacks, DISCARD, ERROR, FATAL, Log, Message, OK, WARNING, crc32, fix_crc};
 use common::{Fmi2Component, fmi, md};
 use std::ffi::{CStr, c_char, c_int, c_void};

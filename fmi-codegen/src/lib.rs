@@ -266,6 +266,13 @@ fn check(description: &Description) {
         description.log_categories.len() <= 32,
         "at most 32 log categories"
     );
+    // Capabilities fmi-layer does not provide must not be advertised.
+    for flag in ["providesDirectionalDerivative", "canRunAsynchronuously"] {
+        assert!(
+            attribute(&description.co_simulation, flag).is_none_or(|v| v != "true"),
+            "{flag} is true, but fmi-layer does not provide it"
+        );
+    }
 }
 
 fn rust_type(kind: Kind) -> &'static str {
@@ -735,6 +742,15 @@ mod tests {
         check(&parse(
             &XML.replace(r#"<Outputs><Unknown index="2"/></Outputs>"#, ""),
         ));
+    }
+
+    #[test]
+    #[should_panic(expected = "providesDirectionalDerivative is true")]
+    fn capabilities_the_layer_lacks_are_refused() {
+        check(&parse(&XML.replace(
+            r#"canSerializeFMUstate="false""#,
+            r#"canSerializeFMUstate="false" providesDirectionalDerivative="true""#,
+        )));
     }
 
     #[test]
