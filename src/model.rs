@@ -127,6 +127,31 @@ impl BrakeGroanModel {
         self.outputs_stale = false;
     }
 
+    /// Recomputes the outputs (inputs or the motion changed since they were last computed).
+    #[inline(never)]
+    fn recompute_outputs(&mut self) {
+        let loads = loads(&self.inputs);
+        let shown = match &self.integrator {
+            // Inputs set since the last step may already break a stick: show the contact that
+            // holds now (the next step switches at its start), so outputs never show a stick
+            // carrying more than the breakaway torque.
+            Some(integrator) if integrator.holds(&loads) => outputs(integrator, &loads),
+            Some(integrator) => {
+                let mut now = integrator.clone();
+                now.resolve_contact(&loads, &mut |_| {});
+                outputs(&now, &loads)
+            }
+            // Initialization mode: the start state the current values would give.
+            None if self.parameters.validate().is_ok() => {
+                let mut integrator = Integrator::at_equilibrium(&self.parameters, &loads);
+                integrator.resolve_contact(&loads, &mut |_| {});
+                outputs(&integrator, &loads)
+            }
+            None => Outputs::default(),
+        };
+        self.show(shown);
+    }
+
     /// The loads over the next step: the inputs and their derivatives.
     fn ramp(&self, input_slopes: &[f64]) -> LoadRamp {
         LoadRamp {
@@ -159,29 +184,9 @@ impl Model for BrakeGroanModel {
     /// Recomputes the outputs if inputs or the motion changed since they were last computed.
     #[inline]
     fn refresh_outputs(&mut self) {
-        if !self.outputs_stale {
-            return;
+        if self.outputs_stale {
+            self.recompute_outputs();
         }
-        let loads = loads(&self.inputs);
-        let shown = match &self.integrator {
-            // Inputs set since the last step may already break a stick: show the contact that
-            // holds now (the next step switches at its start), so outputs never show a stick
-            // carrying more than the breakaway torque.
-            Some(integrator) if integrator.holds(&loads) => outputs(integrator, &loads),
-            Some(integrator) => {
-                let mut now = integrator.clone();
-                now.resolve_contact(&loads, &mut |_| {});
-                outputs(&now, &loads)
-            }
-            // Initialization mode: the start state the current values would give.
-            None if self.parameters.validate().is_ok() => {
-                let mut integrator = Integrator::at_equilibrium(&self.parameters, &loads);
-                integrator.resolve_contact(&loads, &mut |_| {});
-                outputs(&integrator, &loads)
-            }
-            None => Outputs::default(),
-        };
-        self.show(shown);
     }
 
     #[inline]
@@ -202,6 +207,7 @@ impl Model for BrakeGroanModel {
         md::get_boolean(&self.inputs, &self.parameters, &self.outputs, vr)
     }
 
+    #[inline]
     fn set_reals(
         &mut self,
         vrs: &[u32],
@@ -267,6 +273,7 @@ impl Model for BrakeGroanModel {
     }
 
     /// Advances from `now` by `h`, switching between stick and slip at the exact instants.
+    #[inline]
     fn do_step(
         &mut self,
         now: f64,
