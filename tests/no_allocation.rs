@@ -5,58 +5,16 @@
 //! step, while the allocations of this thread are counted. Also prints the in-memory sizes of an
 //! instance and its integrator.
 
-use brakegroan::instance::{Instance, Silent, Status};
+use brakegroan::instance::{Instance, Silent, Snapshot, Status};
 use brakegroan::physics::{self, Parameters};
 use brakegroan::solver::Integrator;
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::cell::Cell;
 
-/// The system allocator, counting the allocations of threads that asked to be counted.
-struct Counting;
+mod common;
 
-thread_local! {
-    static COUNTING: Cell<bool> = const { Cell::new(false) };
-    static ALLOCATIONS: Cell<usize> = const { Cell::new(0) };
-}
-
-fn note() {
-    // try_with: the thread-locals may be gone while a thread shuts down.
-    let _ = COUNTING.try_with(|counting| {
-        if counting.get() {
-            let _ = ALLOCATIONS.try_with(|n| n.set(n.get() + 1));
-        }
-    });
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        note();
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn alloc_zeroed(&self, layout: Layout) -> *mut u8 {
-        note();
-        unsafe { System.alloc_zeroed(layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        note();
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        unsafe { System.dealloc(ptr, layout) }
-    }
-}
+use common::alloc::allocations_in;
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
-
-/// Allocations made by this thread while `f` runs.
-fn allocations_in(f: impl FnOnce()) -> usize {
-    ALLOCATIONS.with(|n| n.set(0));
-    COUNTING.with(|c| c.set(true));
-    f();
-    COUNTING.with(|c| c.set(false));
-    ALLOCATIONS.with(|n| n.get())
-}
+static GLOBAL: common::alloc::Counting = common::alloc::Counting;
 
 const FORCE: u32 = 1;
 const DRIVE_TORQUE: u32 = 2;
@@ -120,6 +78,53 @@ fn steady_state_steps_do_not_allocate() {
         allocations, 0,
         "{allocations} heap allocations in 20000 steps with {switches} switches"
     );
+}
+
+/// One step of the paper scenario with the force's derivative set, after restoring `saved`.
+fn interpolated_step(instance: &mut Instance, k: u64, saved: Option<&Snapshot>) {
+    let h = 1e-4;
+    let t = k as f64 * h;
+    let rate = (paper_force(t + h) - paper_force(t)) / h;
+    assert_eq!(instance.set_real(&[FORCE], &[paper_force(t)]), Status::Ok);
+    assert_eq!(
+        instance.set_input_derivatives(&[FORCE], &[1], &[rate]),
+        Status::Ok
+    );
+    if let Some(saved) = saved {
+        assert_eq!(instance.restore(saved), Status::Ok);
+    }
+    assert_eq!(instance.do_step(t, h), Status::Ok);
+}
+
+/// Masters that interpolate inputs set a derivative before every step, and some restore a
+/// saved state before a step to retry it: neither allocates once warmed up.
+#[test]
+fn steps_with_input_derivatives_and_state_restores_do_not_allocate() {
+    let mut instance = Instance::new("fmi2", Box::new(Silent), false);
+    assert_eq!(instance.setup_experiment(0.0, None), Status::Ok);
+    assert_eq!(instance.enter_initialization(), Status::Ok);
+    assert_eq!(instance.set_real(&[FORCE], &[paper_force(0.0)]), Status::Ok);
+    assert_eq!(instance.exit_initialization(), Status::Ok);
+    for k in 0..20_000 {
+        interpolated_step(&mut instance, k, None);
+    }
+    let allocations = allocations_in(|| {
+        for k in 20_000..22_000 {
+            interpolated_step(&mut instance, k, None);
+        }
+    });
+    assert_eq!(
+        allocations, 0,
+        "{allocations} allocations with input derivatives"
+    );
+    // Saved once, restored before every step: each retries the step from t = 2.2 s.
+    let saved = instance.snapshot();
+    let allocations = allocations_in(|| {
+        for _ in 0..2_000 {
+            interpolated_step(&mut instance, 22_000, Some(&saved));
+        }
+    });
+    assert_eq!(allocations, 0, "{allocations} allocations with restores");
 }
 
 #[test]

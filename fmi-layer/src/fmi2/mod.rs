@@ -1,12 +1,20 @@
-//! The FMI 2.0 Co-Simulation C ABI. All `unsafe` of the crate lives here: raw pointers from the
-//! importer are checked and turned into slices and strings, every export runs under
-//! `catch_unwind` so that no panic crosses into the host, and messages reach the importer's
-//! logger with a literal "%s" format.
+//! The FMI 2.0 Co-Simulation C ABI, generic over the model. All `unsafe` of the layer lives
+//! here: raw pointers from the importer are checked and turned into slices and strings, every
+//! function runs under `catch_unwind` so that no panic crosses into the host, and messages reach
+//! the importer's logger with a literal "%s" format. [`export_fmi2!`](crate::export_fmi2)
+//! emits the `extern "C"` symbols of one model, each calling the function of the same name here.
 
 #![allow(non_snake_case, clippy::missing_safety_doc)]
 
-use crate::instance::{Call, Category, Instance, Logger, Silent, Snapshot, Status};
-use crate::model_description as md;
+mod calls;
+
+pub use calls::{Call, CallSequence};
+
+use crate::description::ModelDescription;
+use crate::instance::Instance;
+use crate::log::{Category, Logger, Silent, Status};
+use crate::model::Model;
+use crate::state::FmuState;
 use std::ffi::{CStr, CString, c_char, c_int, c_uint, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
@@ -78,21 +86,26 @@ impl Logger for CallbackLogger {
 /// The FMU states an instance handed out. Boxed so that each keeps its address (the handle
 /// the importer holds) when the vector grows.
 #[allow(clippy::vec_box)]
-type States = Vec<Box<Snapshot>>;
+type States<M> = Vec<Box<FmuState<<M as Model>::Payload>>>;
 
 #[repr(C)] // magic first, where a foreign pointer's check reads the fewest bytes
-struct Component {
+struct Component<M: Model> {
     magic: u64,
-    instance: Instance,
-    states: States,
+    instance: Instance<M>,
+    states: States<M>,
 }
 
 const MAGIC: u64 = 0x4252_414b_4547_524e;
 
 /// The component behind `c`, if `c` looks like one of ours.
-unsafe fn component<'a>(c: Fmi2Component) -> Option<&'a mut Component> {
-    let component = unsafe { (c as *mut Component).as_mut()? };
-    (component.magic == MAGIC).then_some(component)
+unsafe fn component<'a, M: Model>(c: Fmi2Component) -> Option<&'a mut Component<M>> {
+    // The magic is read through a u64 first: a foreign pointer is never taken for a whole
+    // component before it passed.
+    let magic = unsafe { (c as *const u64).as_ref()? };
+    if *magic != MAGIC {
+        return None;
+    }
+    unsafe { (c as *mut Component<M>).as_mut() }
 }
 
 fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
@@ -105,23 +118,25 @@ fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
 
 /// Runs `body` on the instance behind `c` once the call sequence allows `call`; a panic becomes
 /// fmi2Fatal with a message instead of unwinding into the host.
-unsafe fn with_instance(
+#[inline]
+unsafe fn with_instance<M: Model>(
     c: Fmi2Component,
     call: Call,
     name: &str,
-    body: impl FnOnce(&mut Instance) -> Status,
+    body: impl FnOnce(&mut Instance<M>) -> Status,
 ) -> Fmi2Status {
-    unsafe { with_states(c, call, name, |instance, _| body(instance)) }
+    unsafe { with_states::<M>(c, call, name, |instance, _| body(instance)) }
 }
 
 /// [`with_instance`], with the instance's FMU states.
-unsafe fn with_states(
+#[inline]
+unsafe fn with_states<M: Model>(
     c: Fmi2Component,
     call: Call,
     name: &str,
-    body: impl FnOnce(&mut Instance, &mut States) -> Status,
+    body: impl FnOnce(&mut Instance<M>, &mut States<M>) -> Status,
 ) -> Fmi2Status {
-    let Some(component) = (unsafe { component(c) }) else {
+    let Some(component) = (unsafe { component::<M>(c) }) else {
         return FMI2_ERROR;
     };
     let Component {
@@ -129,6 +144,11 @@ unsafe fn with_states(
     } = component;
     if let Err(status) = instance.check(call, name) {
         return status_code(status);
+    }
+    if let Some(flag) = missing_capability::<M>(call) {
+        return status_code(
+            instance.refuse(name, &format!("{flag} is false in the modelDescription")),
+        );
     }
     match catch_unwind(AssertUnwindSafe(|| body(instance, states))) {
         Ok(status) => status_code(status),
@@ -139,9 +159,29 @@ unsafe fn with_states(
     }
 }
 
+/// The capability flag of the XML that `call` needs and the model does not declare.
+#[inline]
+fn missing_capability<M: Model>(call: Call) -> Option<&'static str> {
+    let capabilities = &M::description().capabilities;
+    match call {
+        Call::GetFmuState | Call::SetFmuState | Call::FreeFmuState
+            if !capabilities.can_get_and_set_fmu_state =>
+        {
+            Some("canGetAndSetFMUstate")
+        }
+        Call::SerializedFmuStateSize | Call::SerializeFmuState | Call::DeserializeFmuState
+            if !(capabilities.can_get_and_set_fmu_state
+                && capabilities.can_serialize_fmu_state) =>
+        {
+            Some("canSerializeFMUstate")
+        }
+        _ => None,
+    }
+}
+
 /// `ptr[0..n]` as a slice; refuses NULL with `n > 0`.
-unsafe fn input_slice<'a, T>(
-    instance: &Instance,
+unsafe fn input_slice<'a, T, M: Model>(
+    instance: &Instance<M>,
     name: &str,
     what: &str,
     ptr: *const T,
@@ -157,8 +197,8 @@ unsafe fn input_slice<'a, T>(
     }
 }
 
-unsafe fn output_slice<'a, T>(
-    instance: &Instance,
+unsafe fn output_slice<'a, T, M: Model>(
+    instance: &Instance<M>,
     name: &str,
     what: &str,
     ptr: *mut T,
@@ -232,18 +272,15 @@ macro_rules! try_status {
     };
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetTypesPlatform() -> *const c_char {
+pub fn fmi2GetTypesPlatform() -> *const c_char {
     c"default".as_ptr()
 }
 
-#[unsafe(no_mangle)]
-pub extern "C" fn fmi2GetVersion() -> *const c_char {
+pub fn fmi2GetVersion() -> *const c_char {
     c"2.0".as_ptr()
 }
 
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2Instantiate(
+pub unsafe fn fmi2Instantiate<M: Model>(
     instance_name: Fmi2String,
     fmu_type: c_int,
     fmu_guid: Fmi2String,
@@ -265,21 +302,22 @@ pub unsafe extern "C" fn fmi2Instantiate(
             }),
             None => Box::new(Silent),
         };
-        let instance = Instance::new("fmi2", logger, logging_on != FMI2_FALSE);
+        let md: &ModelDescription = M::description();
+        let instance = Instance::<M>::new("fmi2", logger, logging_on != FMI2_FALSE);
         let problem = if name.is_empty() {
             Some("instanceName is NULL or empty".to_string())
         } else if fmu_type != FMI2_COSIMULATION {
             Some(format!(
                 "fmuType {fmu_type} is not fmi2CoSimulation ({FMI2_COSIMULATION}): {} supports Co-Simulation only",
-                md::MODEL_IDENTIFIER
+                md.model_identifier
             ))
         } else {
             match unsafe { text(fmu_guid) } {
-                Some(guid) if guid == md::GUID => None,
+                Some(guid) if guid == md.guid => None,
                 guid => Some(format!(
                     "fmuGUID {} does not match this binary's {}: the modelDescription.xml and binary are of different versions",
                     guid.unwrap_or("(NULL)"),
-                    md::GUID
+                    md.guid
                 )),
             }
         };
@@ -309,19 +347,17 @@ pub unsafe extern "C" fn fmi2Instantiate(
     result.ok().flatten().unwrap_or(std::ptr::null_mut())
 }
 
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2FreeInstance(c: Fmi2Component) {
+pub unsafe fn fmi2FreeInstance<M: Model>(c: Fmi2Component) {
     let _ = catch_unwind(|| {
-        if let Some(component) = unsafe { component(c) } {
+        if let Some(component) = unsafe { component::<M>(c) } {
             component.magic = 0;
             // SAFETY: allocated by fmi2Instantiate with Box::into_raw.
-            drop(unsafe { Box::from_raw(component as *mut Component) });
+            drop(unsafe { Box::from_raw(component as *mut Component<M>) });
         }
     });
 }
 
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetDebugLogging(
+pub unsafe fn fmi2SetDebugLogging<M: Model>(
     c: Fmi2Component,
     logging_on: Fmi2Boolean,
     n_categories: usize,
@@ -329,7 +365,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
 ) -> Fmi2Status {
     const NAME: &str = "SetDebugLogging";
     unsafe {
-        with_instance(c, Call::SetDebugLogging, NAME, |instance| {
+        with_instance::<M>(c, Call::SetDebugLogging, NAME, |instance| {
             let pointers = try_status!(input_slice(
                 instance,
                 NAME,
@@ -349,8 +385,7 @@ pub unsafe extern "C" fn fmi2SetDebugLogging(
     }
 }
 
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetupExperiment(
+pub unsafe fn fmi2SetupExperiment<M: Model>(
     c: Fmi2Component,
     _tolerance_defined: Fmi2Boolean,
     _tolerance: f64,
@@ -359,7 +394,7 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     stop_time: f64,
 ) -> Fmi2Status {
     unsafe {
-        with_instance(c, Call::SetupExperiment, "SetupExperiment", |instance| {
+        with_instance::<M>(c, Call::SetupExperiment, "SetupExperiment", |instance| {
             instance.setup_experiment(
                 start_time,
                 (stop_time_defined != FMI2_FALSE).then_some(stop_time),
@@ -368,10 +403,9 @@ pub unsafe extern "C" fn fmi2SetupExperiment(
     }
 }
 
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2Status {
+pub unsafe fn fmi2EnterInitializationMode<M: Model>(c: Fmi2Component) -> Fmi2Status {
     unsafe {
-        with_instance(
+        with_instance::<M>(
             c,
             Call::EnterInitializationMode,
             "EnterInitializationMode",
@@ -380,10 +414,9 @@ pub unsafe extern "C" fn fmi2EnterInitializationMode(c: Fmi2Component) -> Fmi2St
     }
 }
 
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Status {
+pub unsafe fn fmi2ExitInitializationMode<M: Model>(c: Fmi2Component) -> Fmi2Status {
     unsafe {
-        with_instance(
+        with_instance::<M>(
             c,
             Call::ExitInitializationMode,
             "ExitInitializationMode",
@@ -392,32 +425,31 @@ pub unsafe extern "C" fn fmi2ExitInitializationMode(c: Fmi2Component) -> Fmi2Sta
     }
 }
 
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2Terminate(c: Fmi2Component) -> Fmi2Status {
+pub unsafe fn fmi2Terminate<M: Model>(c: Fmi2Component) -> Fmi2Status {
     unsafe {
-        with_instance(c, Call::Terminate, "Terminate", |instance| {
+        with_instance::<M>(c, Call::Terminate, "Terminate", |instance| {
             instance.terminate()
         })
     }
 }
 
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2Reset(c: Fmi2Component) -> Fmi2Status {
-    unsafe { with_instance(c, Call::Reset, "Reset", |instance| instance.reset()) }
+pub unsafe fn fmi2Reset<M: Model>(c: Fmi2Component) -> Fmi2Status {
+    unsafe { with_instance::<M>(c, Call::Reset, "Reset", |instance| instance.reset()) }
 }
 
 /// The getters' common part: checked arrays `vr[0..nvr]` and `value[0..nvr]`, then `get`.
-unsafe fn get_values<T>(
+#[inline]
+unsafe fn get_values<T, M: Model>(
     c: Fmi2Component,
     call: Call,
     name: &str,
     vr: *const Fmi2ValueReference,
     nvr: usize,
     value: *mut T,
-    get: impl FnOnce(&mut Instance, &[u32], &mut [T]) -> Status,
+    get: impl FnOnce(&mut Instance<M>, &[u32], &mut [T]) -> Status,
 ) -> Fmi2Status {
     unsafe {
-        with_instance(c, call, name, |instance| {
+        with_instance::<M>(c, call, name, |instance| {
             let vrs = try_status!(input_slice(instance, name, "vr[]", vr, nvr));
             let values = try_status!(output_slice(instance, name, "value[]", value, nvr));
             get(instance, vrs, values)
@@ -425,55 +457,52 @@ unsafe fn get_values<T>(
     }
 }
 
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetReal(
+pub unsafe fn fmi2GetReal<M: Model>(
     c: Fmi2Component,
     vr: *const Fmi2ValueReference,
     nvr: usize,
     value: *mut f64,
 ) -> Fmi2Status {
     unsafe {
-        get_values(
+        get_values::<_, M>(
             c,
             Call::GetReal,
             "GetReal",
             vr,
             nvr,
             value,
-            Instance::get_real,
+            Instance::<M>::get_real,
         )
     }
 }
 
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetInteger(
+pub unsafe fn fmi2GetInteger<M: Model>(
     c: Fmi2Component,
     vr: *const Fmi2ValueReference,
     nvr: usize,
     value: *mut c_int,
 ) -> Fmi2Status {
     unsafe {
-        get_values(
+        get_values::<_, M>(
             c,
             Call::GetInteger,
             "GetInteger",
             vr,
             nvr,
             value,
-            Instance::get_integer,
+            Instance::<M>::get_integer,
         )
     }
 }
 
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetBoolean(
+pub unsafe fn fmi2GetBoolean<M: Model>(
     c: Fmi2Component,
     vr: *const Fmi2ValueReference,
     nvr: usize,
     value: *mut Fmi2Boolean,
 ) -> Fmi2Status {
     unsafe {
-        get_values(
+        get_values::<_, M>(
             c,
             Call::GetBoolean,
             "GetBoolean",
@@ -496,15 +525,14 @@ pub unsafe extern "C" fn fmi2GetBoolean(
     }
 }
 
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetString(
+pub unsafe fn fmi2GetString<M: Model>(
     c: Fmi2Component,
     vr: *const Fmi2ValueReference,
     nvr: usize,
     value: *mut Fmi2String,
 ) -> Fmi2Status {
     unsafe {
-        get_values(
+        get_values::<_, M>(
             c,
             Call::GetString,
             "GetString",
@@ -522,8 +550,7 @@ pub unsafe extern "C" fn fmi2GetString(
     }
 }
 
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetReal(
+pub unsafe fn fmi2SetReal<M: Model>(
     c: Fmi2Component,
     vr: *const Fmi2ValueReference,
     nvr: usize,
@@ -531,7 +558,7 @@ pub unsafe extern "C" fn fmi2SetReal(
 ) -> Fmi2Status {
     const NAME: &str = "SetReal";
     unsafe {
-        with_instance(c, Call::SetReal, NAME, |instance| {
+        with_instance::<M>(c, Call::SetReal, NAME, |instance| {
             let vrs = try_status!(input_slice(instance, NAME, "vr[]", vr, nvr));
             let values = try_status!(input_slice(instance, NAME, "value[]", value, nvr));
             instance.set_real(vrs, values)
@@ -543,15 +570,14 @@ pub unsafe extern "C" fn fmi2SetReal(
 /// the first value reference by name.
 macro_rules! refusing_setter {
     ($fn:ident, $call:ident, $name:literal, $kind:literal, $ty:ty) => {
-        #[unsafe(no_mangle)]
-        pub unsafe extern "C" fn $fn(
+        pub unsafe fn $fn<M: Model>(
             c: Fmi2Component,
             vr: *const Fmi2ValueReference,
             nvr: usize,
             value: *const $ty,
         ) -> Fmi2Status {
             unsafe {
-                with_instance(c, Call::$call, $name, |instance| {
+                with_instance::<M>(c, Call::$call, $name, |instance| {
                     let vrs = try_status!(input_slice(instance, $name, "vr[]", vr, nvr));
                     let _ = try_status!(input_slice(instance, $name, "value[]", value, nvr));
                     instance.refuse_set($name, $kind, vrs)
@@ -571,14 +597,13 @@ refusing_setter!(
 );
 refusing_setter!(fmi2SetString, SetString, "SetString", "String", Fmi2String);
 
-/// Functions of capabilities the modelDescription does not declare: they check the call
-/// sequence, then refuse with the reason.
+/// Functions of capabilities the layer does not provide: they check the call sequence, then
+/// refuse with the reason.
 macro_rules! undeclared {
     ($fn:ident($($arg:ident: $ty:ty),*), $call:ident, $name:literal, $reason:literal) => {
-        #[unsafe(no_mangle)]
-        pub unsafe extern "C" fn $fn(c: Fmi2Component, $($arg: $ty),*) -> Fmi2Status {
+        pub unsafe fn $fn<M: Model>(c: Fmi2Component, $($arg: $ty),*) -> Fmi2Status {
             $(let _ = $arg;)*
-            unsafe { with_instance(c, Call::$call, $name, |instance| instance.refuse($name, $reason)) }
+            unsafe { with_instance::<M>(c, Call::$call, $name, |instance| instance.refuse($name, $reason)) }
         }
     };
 }
@@ -594,15 +619,14 @@ undeclared!(
     "fmi2DoStep is synchronous: there is no step in progress to cancel"
 );
 
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2DoStep(
+pub unsafe fn fmi2DoStep<M: Model>(
     c: Fmi2Component,
     current_communication_point: f64,
     communication_step_size: f64,
     _no_set_fmu_state_prior_to_current_point: Fmi2Boolean,
 ) -> Fmi2Status {
     unsafe {
-        with_instance(c, Call::DoStep, "DoStep", |instance| {
+        with_instance::<M>(c, Call::DoStep, "DoStep", |instance| {
             instance.do_step(current_communication_point, communication_step_size)
         })
     }
@@ -610,15 +634,15 @@ pub unsafe extern "C" fn fmi2DoStep(
 
 /// Status queries: `kind` selects what is asked; only some kinds have an answer for a
 /// synchronous slave, the others get fmi2Discard.
-unsafe fn status_query<T>(
+unsafe fn status_query<T, M: Model>(
     c: Fmi2Component,
     name: &str,
     value: *mut T,
-    answer: impl FnOnce(&Instance) -> Option<T>,
+    answer: impl FnOnce(&Instance<M>) -> Option<T>,
     unanswerable: &str,
 ) -> Fmi2Status {
     unsafe {
-        with_instance(c, Call::GetStatus, name, |instance| {
+        with_instance::<M>(c, Call::GetStatus, name, |instance| {
             let Some(slot) = value.as_mut() else {
                 return instance.refuse(name, "value is NULL");
             };
@@ -643,23 +667,21 @@ unsafe fn status_query<T>(
 const SYNCHRONOUS: &str =
     "this status kind is not provided: fmi2DoStep is synchronous and never returns fmi2Pending";
 
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetStatus(
+pub unsafe fn fmi2GetStatus<M: Model>(
     c: Fmi2Component,
     _kind: c_int,
     value: *mut Fmi2Status,
 ) -> Fmi2Status {
-    unsafe { status_query(c, "GetStatus", value, |_| None, SYNCHRONOUS) }
+    unsafe { status_query::<_, M>(c, "GetStatus", value, |_| None, SYNCHRONOUS) }
 }
 
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetRealStatus(
+pub unsafe fn fmi2GetRealStatus<M: Model>(
     c: Fmi2Component,
     kind: c_int,
     value: *mut f64,
 ) -> Fmi2Status {
     unsafe {
-        status_query(
+        status_query::<_, M>(
             c,
             "GetRealStatus",
             value,
@@ -669,14 +691,13 @@ pub unsafe extern "C" fn fmi2GetRealStatus(
     }
 }
 
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetIntegerStatus(
+pub unsafe fn fmi2GetIntegerStatus<M: Model>(
     c: Fmi2Component,
     _kind: c_int,
     value: *mut c_int,
 ) -> Fmi2Status {
     unsafe {
-        status_query(
+        status_query::<_, M>(
             c,
             "GetIntegerStatus",
             value,
@@ -686,14 +707,13 @@ pub unsafe extern "C" fn fmi2GetIntegerStatus(
     }
 }
 
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetBooleanStatus(
+pub unsafe fn fmi2GetBooleanStatus<M: Model>(
     c: Fmi2Component,
     kind: c_int,
     value: *mut Fmi2Boolean,
 ) -> Fmi2Status {
     unsafe {
-        status_query(
+        status_query::<_, M>(
             c,
             "GetBooleanStatus",
             value,
@@ -704,41 +724,40 @@ pub unsafe extern "C" fn fmi2GetBooleanStatus(
     }
 }
 
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetStringStatus(
+pub unsafe fn fmi2GetStringStatus<M: Model>(
     c: Fmi2Component,
     _kind: c_int,
     value: *mut Fmi2String,
 ) -> Fmi2Status {
-    unsafe { status_query(c, "GetStringStatus", value, |_| None, SYNCHRONOUS) }
+    unsafe { status_query::<_, M>(c, "GetStringStatus", value, |_| None, SYNCHRONOUS) }
 }
 
 /// The index in `states` of the FMU state `handle`, compared by address only.
-fn state_index(states: &States, handle: *mut c_void) -> Option<usize> {
+fn state_index<M: Model>(states: &States<M>, handle: *mut c_void) -> Option<usize> {
     states
         .iter()
-        .position(|s| std::ptr::eq(&**s, handle as *const Snapshot))
+        .position(|s| std::ptr::eq(&**s, handle as *const FmuState<M::Payload>))
 }
 
 /// Stores `snapshot` in `*slot`: reuses the FMU state already there, as the standard asks,
 /// or allocates one that the instance owns.
-unsafe fn store_state(
-    instance: &Instance,
-    states: &mut States,
+unsafe fn store_state<M: Model>(
+    instance: &Instance<M>,
+    states: &mut States<M>,
     name: &str,
     slot: *mut *mut c_void,
-    snapshot: Snapshot,
+    snapshot: FmuState<M::Payload>,
 ) -> Status {
     let Some(slot) = (unsafe { slot.as_mut() }) else {
         return instance.refuse(name, "FMUstate is NULL");
     };
     if slot.is_null() {
         let boxed = Box::new(snapshot);
-        *slot = &*boxed as *const Snapshot as *mut c_void;
+        *slot = &*boxed as *const FmuState<M::Payload> as *mut c_void;
         states.push(boxed);
         return Status::Ok;
     }
-    match state_index(states, *slot) {
+    match state_index::<M>(states, *slot) {
         Some(i) => {
             *states[i] = snapshot;
             Status::Ok
@@ -752,26 +771,24 @@ unsafe fn store_state(
 
 const NOT_OURS: &str = "FMUstate is NULL or not an FMU state of this instance";
 
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetFMUstate(c: Fmi2Component, state: *mut *mut c_void) -> Fmi2Status {
+pub unsafe fn fmi2GetFMUstate<M: Model>(c: Fmi2Component, state: *mut *mut c_void) -> Fmi2Status {
     const NAME: &str = "GetFMUstate";
     unsafe {
-        with_states(c, Call::GetFmuState, NAME, |instance, states| {
+        with_states::<M>(c, Call::GetFmuState, NAME, |instance, states| {
             let snapshot = instance.snapshot();
             store_state(instance, states, NAME, state, snapshot)
         })
     }
 }
 
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: *mut c_void) -> Fmi2Status {
+pub unsafe fn fmi2SetFMUstate<M: Model>(c: Fmi2Component, state: *mut c_void) -> Fmi2Status {
     const NAME: &str = "SetFMUstate";
     unsafe {
-        with_states(
+        with_states::<M>(
             c,
             Call::SetFmuState,
             NAME,
-            |instance, states| match state_index(states, state) {
+            |instance, states| match state_index::<M>(states, state) {
                 Some(i) => instance.restore(&states[i]),
                 None => instance.refuse(NAME, NOT_OURS),
             },
@@ -779,11 +796,10 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: Fmi2Component, state: *mut c_void) -
     }
 }
 
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, state: *mut *mut c_void) -> Fmi2Status {
+pub unsafe fn fmi2FreeFMUstate<M: Model>(c: Fmi2Component, state: *mut *mut c_void) -> Fmi2Status {
     const NAME: &str = "FreeFMUstate";
     unsafe {
-        with_states(c, Call::FreeFmuState, NAME, |instance, states| {
+        with_states::<M>(c, Call::FreeFmuState, NAME, |instance, states| {
             // NULL, or a pointer to NULL: nothing to free.
             let Some(slot) = state.as_mut() else {
                 return Status::Ok;
@@ -791,7 +807,7 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, state: *mut *mut c_v
             if slot.is_null() {
                 return Status::Ok;
             }
-            match state_index(states, *slot) {
+            match state_index::<M>(states, *slot) {
                 Some(i) => {
                     states.swap_remove(i);
                     *slot = std::ptr::null_mut();
@@ -803,29 +819,27 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(c: Fmi2Component, state: *mut *mut c_v
     }
 }
 
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+pub unsafe fn fmi2SerializedFMUstateSize<M: Model>(
     c: Fmi2Component,
     state: *mut c_void,
     size: *mut usize,
 ) -> Fmi2Status {
     const NAME: &str = "SerializedFMUstateSize";
     unsafe {
-        with_states(c, Call::SerializedFmuStateSize, NAME, |instance, states| {
-            let (Some(i), Some(size)) = (state_index(states, state), size.as_mut()) else {
+        with_states::<M>(c, Call::SerializedFmuStateSize, NAME, |instance, states| {
+            let (Some(i), Some(size)) = (state_index::<M>(states, state), size.as_mut()) else {
                 return instance.refuse(
                     NAME,
                     "size is NULL, or FMUstate is not an FMU state of this instance",
                 );
             };
-            *size = states[i].to_bytes().len();
+            *size = states[i].to_bytes::<M>().len();
             Status::Ok
         })
     }
 }
 
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SerializeFMUstate(
+pub unsafe fn fmi2SerializeFMUstate<M: Model>(
     c: Fmi2Component,
     state: *mut c_void,
     bytes: *mut c_char,
@@ -833,11 +847,11 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
 ) -> Fmi2Status {
     const NAME: &str = "SerializeFMUstate";
     unsafe {
-        with_states(c, Call::SerializeFmuState, NAME, |instance, states| {
-            let Some(i) = state_index(states, state) else {
+        with_states::<M>(c, Call::SerializeFmuState, NAME, |instance, states| {
+            let Some(i) = state_index::<M>(states, state) else {
                 return instance.refuse(NAME, NOT_OURS);
             };
-            let serialized = states[i].to_bytes();
+            let serialized = states[i].to_bytes::<M>();
             if size < serialized.len() {
                 return instance.refuse(
                     NAME,
@@ -860,8 +874,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
     }
 }
 
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+pub unsafe fn fmi2DeSerializeFMUstate<M: Model>(
     c: Fmi2Component,
     bytes: *const c_char,
     size: usize,
@@ -869,7 +882,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
 ) -> Fmi2Status {
     const NAME: &str = "DeSerializeFMUstate";
     unsafe {
-        with_states(c, Call::DeserializeFmuState, NAME, |instance, states| {
+        with_states::<M>(c, Call::DeserializeFmuState, NAME, |instance, states| {
             let bytes = try_status!(input_slice(
                 instance,
                 NAME,
@@ -877,16 +890,15 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
                 bytes as *const u8,
                 size
             ));
-            match Snapshot::from_bytes(bytes) {
+            match FmuState::from_bytes::<M>(bytes) {
                 Ok(snapshot) => store_state(instance, states, NAME, state, snapshot),
-                Err(e) => instance.refuse(NAME, &e.to_string()),
+                Err(e) => instance.refuse(NAME, &e.describe::<M>()),
             }
         })
     }
 }
 
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+pub unsafe fn fmi2SetRealInputDerivatives<M: Model>(
     c: Fmi2Component,
     vr: *const Fmi2ValueReference,
     nvr: usize,
@@ -895,7 +907,7 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
 ) -> Fmi2Status {
     const NAME: &str = "SetRealInputDerivatives";
     unsafe {
-        with_instance(c, Call::SetRealInputDerivatives, NAME, |instance| {
+        with_instance::<M>(c, Call::SetRealInputDerivatives, NAME, |instance| {
             let vrs = try_status!(input_slice(instance, NAME, "vr[]", vr, nvr));
             let orders = try_status!(input_slice(instance, NAME, "order[]", order, nvr));
             let values = try_status!(input_slice(instance, NAME, "value[]", value, nvr));
@@ -904,8 +916,7 @@ pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
     }
 }
 
-#[unsafe(no_mangle)]
-pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+pub unsafe fn fmi2GetRealOutputDerivatives<M: Model>(
     c: Fmi2Component,
     vr: *const Fmi2ValueReference,
     nvr: usize,
@@ -914,13 +925,369 @@ pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
 ) -> Fmi2Status {
     const NAME: &str = "GetRealOutputDerivatives";
     unsafe {
-        with_instance(c, Call::GetRealOutputDerivatives, NAME, |instance| {
+        with_instance::<M>(c, Call::GetRealOutputDerivatives, NAME, |instance| {
             let vrs = try_status!(input_slice(instance, NAME, "vr[]", vr, nvr));
             let orders = try_status!(input_slice(instance, NAME, "order[]", order, nvr));
             let values = try_status!(output_slice(instance, NAME, "value[]", value, nvr));
             instance.get_output_derivatives(vrs, orders, values)
         })
     }
+}
+
+/// Emits the FMI 2.0 Co-Simulation `extern "C"` symbols for model type `$model` (a
+/// [`Model`](crate::model::Model)), each calling this module's function of the same name: put
+/// it, once, in the model's cdylib. The `unsafe` it expands to is this crate's, so the model's
+/// crate can keep `#![forbid(unsafe_code)]`.
+#[macro_export]
+macro_rules! export_fmi2 {
+    ($model:ty) => {
+        pub use $crate::fmi2::{
+            CallbackFunctions, Fmi2Boolean, Fmi2Component, Fmi2Status, Fmi2String,
+            Fmi2ValueReference,
+        };
+
+        #[unsafe(no_mangle)]
+        pub extern "C" fn fmi2GetTypesPlatform() -> *const ::std::ffi::c_char {
+            $crate::fmi2::fmi2GetTypesPlatform()
+        }
+
+        #[unsafe(no_mangle)]
+        pub extern "C" fn fmi2GetVersion() -> *const ::std::ffi::c_char {
+            $crate::fmi2::fmi2GetVersion()
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2Instantiate(
+            instance_name: $crate::fmi2::Fmi2String,
+            fmu_type: ::std::ffi::c_int,
+            fmu_guid: $crate::fmi2::Fmi2String,
+            fmu_resource_location: $crate::fmi2::Fmi2String,
+            functions: *const $crate::fmi2::CallbackFunctions,
+            visible: $crate::fmi2::Fmi2Boolean,
+            logging_on: $crate::fmi2::Fmi2Boolean,
+        ) -> $crate::fmi2::Fmi2Component {
+            unsafe {
+                $crate::fmi2::fmi2Instantiate::<$model>(
+                    instance_name,
+                    fmu_type,
+                    fmu_guid,
+                    fmu_resource_location,
+                    functions,
+                    visible,
+                    logging_on,
+                )
+            }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2FreeInstance(c: $crate::fmi2::Fmi2Component) {
+            unsafe { $crate::fmi2::fmi2FreeInstance::<$model>(c) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2SetDebugLogging(
+            c: $crate::fmi2::Fmi2Component,
+            logging_on: $crate::fmi2::Fmi2Boolean,
+            n_categories: usize,
+            categories: *const $crate::fmi2::Fmi2String,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe {
+                $crate::fmi2::fmi2SetDebugLogging::<$model>(c, logging_on, n_categories, categories)
+            }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2SetupExperiment(
+            c: $crate::fmi2::Fmi2Component,
+            tolerance_defined: $crate::fmi2::Fmi2Boolean,
+            tolerance: f64,
+            start_time: f64,
+            stop_time_defined: $crate::fmi2::Fmi2Boolean,
+            stop_time: f64,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe {
+                $crate::fmi2::fmi2SetupExperiment::<$model>(
+                    c,
+                    tolerance_defined,
+                    tolerance,
+                    start_time,
+                    stop_time_defined,
+                    stop_time,
+                )
+            }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2EnterInitializationMode(
+            c: $crate::fmi2::Fmi2Component,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2EnterInitializationMode::<$model>(c) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2ExitInitializationMode(
+            c: $crate::fmi2::Fmi2Component,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2ExitInitializationMode::<$model>(c) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2Terminate(
+            c: $crate::fmi2::Fmi2Component,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2Terminate::<$model>(c) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2Reset(
+            c: $crate::fmi2::Fmi2Component,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2Reset::<$model>(c) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2GetReal(
+            c: $crate::fmi2::Fmi2Component,
+            vr: *const $crate::fmi2::Fmi2ValueReference,
+            nvr: usize,
+            value: *mut f64,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2GetReal::<$model>(c, vr, nvr, value) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2GetInteger(
+            c: $crate::fmi2::Fmi2Component,
+            vr: *const $crate::fmi2::Fmi2ValueReference,
+            nvr: usize,
+            value: *mut ::std::ffi::c_int,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2GetInteger::<$model>(c, vr, nvr, value) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2GetBoolean(
+            c: $crate::fmi2::Fmi2Component,
+            vr: *const $crate::fmi2::Fmi2ValueReference,
+            nvr: usize,
+            value: *mut $crate::fmi2::Fmi2Boolean,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2GetBoolean::<$model>(c, vr, nvr, value) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2GetString(
+            c: $crate::fmi2::Fmi2Component,
+            vr: *const $crate::fmi2::Fmi2ValueReference,
+            nvr: usize,
+            value: *mut $crate::fmi2::Fmi2String,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2GetString::<$model>(c, vr, nvr, value) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2SetReal(
+            c: $crate::fmi2::Fmi2Component,
+            vr: *const $crate::fmi2::Fmi2ValueReference,
+            nvr: usize,
+            value: *const f64,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2SetReal::<$model>(c, vr, nvr, value) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2DoStep(
+            c: $crate::fmi2::Fmi2Component,
+            current_communication_point: f64,
+            communication_step_size: f64,
+            no_set_fmu_state_prior_to_current_point: $crate::fmi2::Fmi2Boolean,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe {
+                $crate::fmi2::fmi2DoStep::<$model>(
+                    c,
+                    current_communication_point,
+                    communication_step_size,
+                    no_set_fmu_state_prior_to_current_point,
+                )
+            }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2GetStatus(
+            c: $crate::fmi2::Fmi2Component,
+            kind: ::std::ffi::c_int,
+            value: *mut $crate::fmi2::Fmi2Status,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2GetStatus::<$model>(c, kind, value) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2GetRealStatus(
+            c: $crate::fmi2::Fmi2Component,
+            kind: ::std::ffi::c_int,
+            value: *mut f64,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2GetRealStatus::<$model>(c, kind, value) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2GetIntegerStatus(
+            c: $crate::fmi2::Fmi2Component,
+            kind: ::std::ffi::c_int,
+            value: *mut ::std::ffi::c_int,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2GetIntegerStatus::<$model>(c, kind, value) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2GetBooleanStatus(
+            c: $crate::fmi2::Fmi2Component,
+            kind: ::std::ffi::c_int,
+            value: *mut $crate::fmi2::Fmi2Boolean,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2GetBooleanStatus::<$model>(c, kind, value) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2GetStringStatus(
+            c: $crate::fmi2::Fmi2Component,
+            kind: ::std::ffi::c_int,
+            value: *mut $crate::fmi2::Fmi2String,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2GetStringStatus::<$model>(c, kind, value) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2GetFMUstate(
+            c: $crate::fmi2::Fmi2Component,
+            state: *mut *mut ::std::ffi::c_void,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2GetFMUstate::<$model>(c, state) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2SetFMUstate(
+            c: $crate::fmi2::Fmi2Component,
+            state: *mut ::std::ffi::c_void,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2SetFMUstate::<$model>(c, state) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2FreeFMUstate(
+            c: $crate::fmi2::Fmi2Component,
+            state: *mut *mut ::std::ffi::c_void,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2FreeFMUstate::<$model>(c, state) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
+            c: $crate::fmi2::Fmi2Component,
+            state: *mut ::std::ffi::c_void,
+            size: *mut usize,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2SerializedFMUstateSize::<$model>(c, state, size) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2SerializeFMUstate(
+            c: $crate::fmi2::Fmi2Component,
+            state: *mut ::std::ffi::c_void,
+            bytes: *mut ::std::ffi::c_char,
+            size: usize,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2SerializeFMUstate::<$model>(c, state, bytes, size) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
+            c: $crate::fmi2::Fmi2Component,
+            bytes: *const ::std::ffi::c_char,
+            size: usize,
+            state: *mut *mut ::std::ffi::c_void,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2DeSerializeFMUstate::<$model>(c, bytes, size, state) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2SetRealInputDerivatives(
+            c: $crate::fmi2::Fmi2Component,
+            vr: *const $crate::fmi2::Fmi2ValueReference,
+            nvr: usize,
+            order: *const ::std::ffi::c_int,
+            value: *const f64,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2SetRealInputDerivatives::<$model>(c, vr, nvr, order, value) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2GetRealOutputDerivatives(
+            c: $crate::fmi2::Fmi2Component,
+            vr: *const $crate::fmi2::Fmi2ValueReference,
+            nvr: usize,
+            order: *const ::std::ffi::c_int,
+            value: *mut f64,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe {
+                $crate::fmi2::fmi2GetRealOutputDerivatives::<$model>(c, vr, nvr, order, value)
+            }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2SetInteger(
+            c: $crate::fmi2::Fmi2Component,
+            vr: *const $crate::fmi2::Fmi2ValueReference,
+            nvr: usize,
+            value: *const ::std::ffi::c_int,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2SetInteger::<$model>(c, vr, nvr, value) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2SetBoolean(
+            c: $crate::fmi2::Fmi2Component,
+            vr: *const $crate::fmi2::Fmi2ValueReference,
+            nvr: usize,
+            value: *const $crate::fmi2::Fmi2Boolean,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2SetBoolean::<$model>(c, vr, nvr, value) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2SetString(
+            c: $crate::fmi2::Fmi2Component,
+            vr: *const $crate::fmi2::Fmi2ValueReference,
+            nvr: usize,
+            value: *const $crate::fmi2::Fmi2String,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2SetString::<$model>(c, vr, nvr, value) }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2GetDirectionalDerivative(
+            c: $crate::fmi2::Fmi2Component,
+            unknowns: *const $crate::fmi2::Fmi2ValueReference,
+            n_unknowns: usize,
+            knowns: *const $crate::fmi2::Fmi2ValueReference,
+            n_knowns: usize,
+            dv_known: *const f64,
+            dv_unknown: *mut f64,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe {
+                $crate::fmi2::fmi2GetDirectionalDerivative::<$model>(
+                    c, unknowns, n_unknowns, knowns, n_knowns, dv_known, dv_unknown,
+                )
+            }
+        }
+
+        #[unsafe(no_mangle)]
+        pub unsafe extern "C" fn fmi2CancelStep(
+            c: $crate::fmi2::Fmi2Component,
+        ) -> $crate::fmi2::Fmi2Status {
+            unsafe { $crate::fmi2::fmi2CancelStep::<$model>(c) }
+        }
+    };
 }
 
 #[cfg(test)]

@@ -1,21 +1,10 @@
-//! The instance's call-sequence rules as data: one allowed-phases mask per call, checked in one
-//! place (FMI 2.0 section 4.2.4, Co-Simulation state machine; FMI 3.0 has the same phases).
+//! FMI 2.0's call-sequence rules as data: one allowed-phases mask per call, checked in one place
+//! (FMI 2.0 section 4.2.4, Co-Simulation state machine). The phases are the shared core's; the
+//! table is this version's.
 
-/// Where the instance is in its life cycle. A bit each, so that masks are unions.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[repr(u16)]
-pub enum Phase {
-    Instantiated = 1 << 0,
-    InitializationMode = 1 << 1,
-    StepComplete = 1 << 2,
-    StepInProgress = 1 << 3,
-    StepFailed = 1 << 4,
-    StepCanceled = 1 << 5,
-    Terminated = 1 << 6,
-    Error = 1 << 7,
-    Fatal = 1 << 8,
-}
-
+use crate::instance::{Instance, Phase};
+use crate::log::Status;
+use crate::model::Model;
 use Phase::*;
 
 const fn mask(phases: &[Phase]) -> u16 {
@@ -75,6 +64,7 @@ pub enum Call {
 
 impl Call {
     /// The phases in which the call is allowed.
+    #[inline]
     pub const fn allowed(self) -> u16 {
         match self {
             Call::SetDebugLogging => ALIVE | StepInProgress as u16,
@@ -102,8 +92,26 @@ impl Call {
     }
 
     /// Whether the call is allowed in `phase`.
+    #[inline]
     pub const fn allowed_in(self, phase: Phase) -> bool {
         self.allowed() & phase as u16 != 0
+    }
+}
+
+/// The call-sequence check of an instance, by this table.
+pub trait CallSequence {
+    /// `Ok` if `call` (named `name` in messages) is allowed now, otherwise the logged refusal.
+    fn check(&self, call: Call, name: &str) -> Result<(), Status>;
+}
+
+impl<M: Model> CallSequence for Instance<M> {
+    #[inline]
+    fn check(&self, call: Call, name: &str) -> Result<(), Status> {
+        if call.allowed_in(self.phase()) {
+            Ok(())
+        } else {
+            Err(self.refuse_out_of_sequence(name))
+        }
     }
 }
 

@@ -1,7 +1,5 @@
-//! Status codes and logging, independent of the FMI version: the ABI layer supplies a [`Logger`]
-//! that forwards to the importer's callback.
-
-use crate::model_description::LOG_CATEGORIES;
+//! Status codes and logging, independent of the FMI version: the ABI module supplies a
+//! [`Logger`] that forwards to the importer's callback.
 
 /// Status of a call, ordered by severity (the FMI 2.0 and 3.0 codes share this order).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -13,7 +11,7 @@ pub enum Status {
     Fatal,
 }
 
-/// Where messages go: the importer's logger callback, through the ABI layer.
+/// Where messages go: the importer's logger callback, through the ABI module.
 pub trait Logger: Send {
     fn log(&self, status: Status, category: &str, message: &str);
 }
@@ -25,7 +23,7 @@ impl Logger for Silent {
     fn log(&self, _: Status, _: &str, _: &str) {}
 }
 
-/// Category of a message; the names are the XML's `LogCategories`.
+/// The categories the layer writes to; every model's XML declares them (fmi-codegen checks).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Category {
     Events,
@@ -42,10 +40,6 @@ impl Category {
         }
     }
 
-    fn bit(self) -> u8 {
-        1 << self as u8
-    }
-
     /// The category a message of this status belongs to by default.
     pub fn of(status: Status) -> Category {
         match status {
@@ -56,15 +50,19 @@ impl Category {
     }
 }
 
-const ALL: u8 = 0b111;
+/// The FMI's name for "every category"; it selects all even where the XML does not declare it.
+const LOG_ALL: &str = "logAll";
 
 /// Which messages reach the logger. Messages that explain a non-OK status always do, so that a
 /// refused call is never silent; debug messages (events) only when logging is on for them.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct LogFilter {
     logging_on: bool,
+    /// The layer's categories enabled, a bit per [`Category`].
     enabled: u8,
 }
+
+const ALL: u8 = 0b111;
 
 impl LogFilter {
     pub fn new(logging_on: bool) -> Self {
@@ -74,24 +72,28 @@ impl LogFilter {
         }
     }
 
-    /// `fmi2SetDebugLogging`: an empty list selects every category. Unknown names are refused
-    /// (returned) and nothing changes.
-    pub fn set<'a>(&mut self, logging_on: bool, categories: &[&'a str]) -> Result<(), &'a str> {
+    /// `fmi2SetDebugLogging`: an empty list selects every category. Names the XML does not
+    /// declare (in `declared`) are refused (returned) and nothing changes.
+    pub fn set<'a>(
+        &mut self,
+        logging_on: bool,
+        categories: &[&'a str],
+        declared: &[(&str, &str)],
+    ) -> Result<(), &'a str> {
         let mut enabled = if categories.is_empty() { ALL } else { 0 };
         for &name in categories {
+            if !declared.iter().any(|(n, _)| *n == name) {
+                return Err(name);
+            }
             enabled |= match name {
-                "logAll" => ALL,
-                "logEvents" => Category::Events.bit(),
-                "logStatusWarning" => Category::StatusWarning.bit(),
-                "logStatusError" => Category::StatusError.bit(),
-                _ => return Err(name),
+                LOG_ALL => ALL,
+                "logEvents" => 1 << Category::Events as u8,
+                "logStatusWarning" => 1 << Category::StatusWarning as u8,
+                "logStatusError" => 1 << Category::StatusError as u8,
+                // A category of the model's own: declared, nothing of the layer's in it.
+                _ => 0,
             };
         }
-        debug_assert!(
-            categories
-                .iter()
-                .all(|c| LOG_CATEGORIES.iter().any(|(n, _)| n == c))
-        );
         *self = LogFilter {
             logging_on,
             enabled,
@@ -99,8 +101,9 @@ impl LogFilter {
         Ok(())
     }
 
+    #[inline]
     pub fn passes(&self, status: Status, category: Category) -> bool {
-        status > Status::Ok || (self.logging_on && self.enabled & category.bit() != 0)
+        status > Status::Ok || (self.logging_on && self.enabled & (1 << category as u8) != 0)
     }
 }
 
@@ -108,31 +111,31 @@ impl LogFilter {
 mod tests {
     use super::*;
 
-    #[test]
-    fn every_category_name_is_declared_in_the_xml() {
-        for c in [
-            Category::Events,
-            Category::StatusWarning,
-            Category::StatusError,
-        ] {
-            assert!(LOG_CATEGORIES.iter().any(|(n, _)| *n == c.name()));
-        }
-        assert!(LOG_CATEGORIES.iter().any(|(n, _)| *n == "logAll"));
-    }
+    const DECLARED: &[(&str, &str)] = &[
+        ("logEvents", ""),
+        ("logStatusWarning", ""),
+        ("logStatusError", ""),
+        ("logAll", ""),
+    ];
 
     #[test]
     fn filter_selects_categories_and_refuses_unknown_names() {
         let mut f = LogFilter::new(false);
         assert!(!f.passes(Status::Ok, Category::Events));
         assert!(f.passes(Status::Error, Category::StatusError));
-        f.set(true, &["logStatusError"]).unwrap();
+        f.set(true, &["logStatusError"], DECLARED).unwrap();
         assert!(!f.passes(Status::Ok, Category::Events));
-        f.set(true, &["logEvents"]).unwrap();
+        f.set(true, &["logEvents"], DECLARED).unwrap();
         assert!(f.passes(Status::Ok, Category::Events));
-        assert_eq!(f.set(true, &["logEvents", "nonsense"]), Err("nonsense"));
+        assert_eq!(
+            f.set(true, &["logEvents", "nonsense"], DECLARED),
+            Err("nonsense")
+        );
         assert!(
             f.passes(Status::Ok, Category::Events),
             "a refused call changes nothing"
         );
+        // Only the XML's names count (FMI 2.0 section 2.1.5: categories are the XML's).
+        assert_eq!(f.set(true, &["logAll"], &DECLARED[..3]), Err("logAll"));
     }
 }

@@ -1,7 +1,9 @@
-//! The instance through its version-independent API: call sequence, values, time, FMU state,
-//! derivatives and logging.
+//! BrakeGroan through the layer's version-independent instance API: call sequence, values,
+//! time, FMU state, derivatives and logging.
 
 use super::*;
+use crate::instance::{Call, CallSequence, Category, Instance, Logger, Phase, Snapshot, Status};
+use fmi_layer::SnapshotError;
 use std::sync::{Arc, Mutex};
 
 type Messages = Arc<Mutex<Vec<(Status, String, String)>>>;
@@ -160,10 +162,10 @@ fn a_restored_state_continues_identically() {
     let again = paper_steps(&mut i, 2000, 1e-4);
     assert_eq!(first, again);
     // Through the byte format, in another instance.
-    let bytes = saved.to_bytes();
+    let bytes = saved.to_bytes::<BrakeGroanModel>();
     let (mut other, _) = instance();
     assert_eq!(
-        other.restore(&Snapshot::from_bytes(&bytes).unwrap()),
+        other.restore(&Snapshot::from_bytes::<BrakeGroanModel>(&bytes).unwrap()),
         Status::Ok
     );
     assert_eq!(paper_steps(&mut other, 2000, 1e-4), first);
@@ -298,4 +300,89 @@ fn a_negative_force_is_reported_once_as_a_warning() {
     assert_eq!(warnings, 1);
     assert_eq!(i.do_step(0.0, 1e-3), Status::Ok);
     assert_eq!(real(&mut i, md::vr::BRAKE_TORQUE), 0.0);
+}
+
+// The FMU-state byte format, with BrakeGroan's payload.
+
+fn sample() -> Snapshot {
+    Snapshot {
+        phase: Phase::StepComplete,
+        start_time: 0.0,
+        stop_time: Some(2.0),
+        clock: (0.5, 1e-4, 1234),
+        reals: md::DESCRIPTION
+            .settable_reals()
+            .map(|v| (v.value_reference, v.value_reference as f64 * 0.5, 0.25))
+            .collect(),
+        payload: Payload {
+            motion: Some(Motion {
+                state: State::from([1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0]),
+                contact: Contact::Slipping(Direction::Backward),
+                transitions: 17,
+            }),
+            lifted_pads_reported: true,
+        },
+    }
+}
+
+#[test]
+fn round_trip_is_exact() {
+    let s = sample();
+    assert_eq!(
+        Snapshot::from_bytes::<BrakeGroanModel>(&s.to_bytes::<BrakeGroanModel>()).unwrap(),
+        s
+    );
+}
+
+#[test]
+fn states_the_fmu_never_saves_are_refused() {
+    let mut mid_step = sample();
+    mid_step.phase = Phase::StepInProgress;
+    let mut no_motion = sample();
+    no_motion.payload.motion = None;
+    let mut early_motion = sample();
+    early_motion.phase = Phase::Instantiated;
+    for s in [mid_step, no_motion, early_motion] {
+        assert!(
+            Snapshot::from_bytes::<BrakeGroanModel>(&s.to_bytes::<BrakeGroanModel>()).is_err(),
+            "{s:?}"
+        );
+    }
+}
+
+#[test]
+fn damaged_bytes_are_refused() {
+    let bytes = sample().to_bytes::<BrakeGroanModel>();
+    for cut in [0, 3, 11, 16, bytes.len() - 1] {
+        assert!(
+            Snapshot::from_bytes::<BrakeGroanModel>(&bytes[..cut]).is_err(),
+            "truncated at {cut}"
+        );
+    }
+    for i in 0..bytes.len() {
+        let mut flipped = bytes.clone();
+        flipped[i] ^= 0x10;
+        assert!(
+            Snapshot::from_bytes::<BrakeGroanModel>(&flipped).is_err(),
+            "bit flip at {i}"
+        );
+    }
+    let mut foreign = bytes.clone();
+    foreign[0] = b'X';
+    assert_eq!(
+        Snapshot::from_bytes::<BrakeGroanModel>(&foreign),
+        Err(SnapshotError::BadMagic)
+    );
+}
+
+#[test]
+fn every_category_name_is_declared_in_the_xml() {
+    for c in [
+        Category::Events,
+        Category::StatusWarning,
+        Category::StatusError,
+    ] {
+        assert!(md::LOG_CATEGORIES.iter().any(|(n, _)| *n == c.name()));
+    }
+    assert!(md::LOG_CATEGORIES.iter().any(|(n, _)| *n == "logAll"));
 }
