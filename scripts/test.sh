@@ -11,10 +11,13 @@ echo "== cargo clippy -D warnings"
 cargo clippy --workspace --all-targets -- -D warnings
 echo "== cargo test"
 cargo test --workspace
-echo "== package the FMU"
-fmu="$(cargo run --quiet --release -p packaging)"
-echo "$fmu"
+echo "== package the FMUs"
+# One path a line, BrakeGroan.fmu last.
+fmus="$(cargo run --quiet --release -p packaging)"
+echo "$fmus"
+fmu="$(tail -n 1 <<<"$fmus")"
+hydraulic_fmu="$(grep '/HydraulicBrake\.fmu$' <<<"$fmus")"
 echo "== Python venv"
 python="$(scripts/python-env.sh | tail -n 1)"
 echo "== pytest"
-BRAKEGROAN_FMU="$fmu" "$python" -m pytest -q tests/python "$@"
+BRAKEGROAN_FMU="$fmu" HYDRAULICBRAKE_FMU="$hydraulic_fmu" "$python" -m pytest -q tests/python "$@"

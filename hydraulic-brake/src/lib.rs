@@ -3,13 +3,24 @@
 //! with run-out, master cylinder, a laminar line restriction, line compliance, and a floating
 //! caliper whose piston crosses the seal rollback (the running clearance) before the pads clamp.
 //! The equations, parameters and their sources: docs/hydraulic-brake.md.
+//!
+//! The crate is also the HydraulicBrake FMI 2.0 Co-Simulation FMU: [`model`] maps its
+//! variables onto the library for the generic FMI layer (`fmi-layer`), and [`fmi2`] holds the
+//! C ABI that `fmi_layer::export_fmi2!` emits (all `unsafe` is the layer's).
 #![forbid(unsafe_code)]
 
 mod brake;
 mod error;
+pub mod model;
+pub mod model_description;
 mod parameters;
 pub mod physics;
 pub mod study;
+
+/// The FMI 2.0 Co-Simulation exports of the HydraulicBrake FMU.
+pub mod fmi2 {
+    fmi_layer::export_fmi2!(crate::model::HydraulicBrakeModel);
+}
 
 pub use brake::{
     ABSOLUTE_TOLERANCE, HydraulicBrake, MAX_PEDAL_FORCE, MAX_STEP_SIZE, Outputs,

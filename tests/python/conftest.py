@@ -10,12 +10,17 @@ ROOT = pathlib.Path(__file__).resolve().parents[2]
 sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 
 
-def build_fmu() -> pathlib.Path:
+def build_fmus() -> list[pathlib.Path]:
+    """Packs every FMU; the paths, one a line, BrakeGroan.fmu last."""
     out = subprocess.run(
         ["cargo", "run", "--quiet", "--release", "-p", "packaging"],
         cwd=ROOT, check=True, capture_output=True, text=True,
-    ).stdout.strip().splitlines()[-1]
-    return pathlib.Path(out)
+    ).stdout.strip().splitlines()
+    return [pathlib.Path(line) for line in out]
+
+
+def build_fmu() -> pathlib.Path:
+    return build_fmus()[-1]
 
 
 @pytest.fixture(scope="session")
@@ -23,5 +28,17 @@ def fmu_path() -> str:
     """Path of BrakeGroan.fmu: $BRAKEGROAN_FMU (scripts/test.sh packs it first) or a fresh build."""
     given = os.environ.get("BRAKEGROAN_FMU")
     path = pathlib.Path(given) if given else build_fmu()
+    assert path.is_file(), path
+    return str(path)
+
+
+@pytest.fixture(scope="session")
+def hydraulic_fmu_path() -> str:
+    """Path of HydraulicBrake.fmu: $HYDRAULICBRAKE_FMU (scripts/test.sh packs it) or a fresh build."""
+    given = os.environ.get("HYDRAULICBRAKE_FMU")
+    if given:
+        path = pathlib.Path(given)
+    else:
+        path = next(p for p in build_fmus() if p.name == "HydraulicBrake.fmu")
     assert path.is_file(), path
     return str(path)
