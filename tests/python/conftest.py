@@ -1,4 +1,5 @@
 """Shared fixtures: the packaged FMU (built on demand) and the independent reference."""
+import ctypes
 import os
 import pathlib
 import subprocess
@@ -42,3 +43,20 @@ def hydraulic_fmu_path() -> str:
         path = next(p for p in build_fmus() if p.name == "HydraulicBrake.fmu")
     assert path.is_file(), path
     return str(path)
+
+
+@pytest.fixture
+def fmpy_input_derivatives_fixed(monkeypatch):
+    """fmpy 0.3.32's Input allocates its input-derivative buffer with 9 slots whatever the number
+    of continuous inputs (simulation.py, `derivatives=(value_type * 9)()`), so
+    set_input_derivatives=True fails for any FMU without exactly 9 Real inputs. Resize it."""
+    from fmpy import simulation
+
+    original = simulation.Input.__init__
+
+    def init(self, *args, **kwargs):
+        original(self, *args, **kwargs)
+        self.continuous = [info._replace(derivatives=(ctypes.c_double * len(info.vrs))())
+                           for info in self.continuous]
+
+    monkeypatch.setattr(simulation.Input, "__init__", init)

@@ -118,23 +118,6 @@ def test_damaged_or_foreign_state_bytes_are_refused_and_change_nothing(desc):
         assert np.array_equal(paper_steps(clean, 3000, 1000), continued)
 
 
-@pytest.fixture
-def fmpy_input_derivatives_fixed(monkeypatch):
-    """fmpy 0.3.32's Input allocates its input-derivative buffer with 9 slots whatever the number
-    of continuous inputs (simulation.py, `derivatives=(value_type * 9)()`), so
-    set_input_derivatives=True fails for any FMU without exactly 9 Real inputs. Resize it."""
-    from fmpy import simulation
-
-    original = simulation.Input.__init__
-
-    def init(self, *args, **kwargs):
-        original(self, *args, **kwargs)
-        self.continuous = [info._replace(derivatives=(ctypes.c_double * len(info.vrs))())
-                           for info in self.continuous]
-
-    monkeypatch.setattr(simulation.Input, "__init__", init)
-
-
 def test_input_derivatives_follow_a_ramp_through_coarse_steps(desc, fmu_path, fmpy_input_derivatives_fixed):
     # Held at 1200 N, then released at 1000 N/s: the brake breaks away at 0.05 + 0.1333 s, in
     # the middle of a 1e-2 s step. With first-order input derivatives the FMU sees the ramp.
