@@ -19,7 +19,7 @@ use brakegroan::physics::{self, Parameters};
 use brakegroan::solver::MAX_SWITCHES_PER_PIECE;
 use common::alloc::retained_by;
 use common::*;
-use std::ffi::{CStr, c_char, c_int, c_void};
+use std::ffi::{CStr, c_char, c_int};
 use std::ptr::{null, null_mut};
 use std::time::{Duration, Instant};
 
@@ -67,149 +67,9 @@ fn version_and_platform() {
     );
 }
 
-/// Every export that takes a component, called with `c`; returns (name, status).
-unsafe fn call_every_export(c: Fmi2Component) -> Vec<(&'static str, c_int)> {
-    let vr = [1u32];
-    let mut real = [0.0f64];
-    let mut int = [0 as c_int];
-    let mut string = [null::<c_char>()];
-    let order = [1 as c_int];
-    let mut state: *mut c_void = null_mut();
-    let mut size = 0usize;
-    let mut bytes = [0 as c_char; 64];
-    let names = [c"logAll".as_ptr()];
-    unsafe {
-        vec![
-            (
-                "SetDebugLogging",
-                fmi::fmi2SetDebugLogging(c, 1, 1, names.as_ptr()),
-            ),
-            (
-                "SetupExperiment",
-                fmi::fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0),
-            ),
-            (
-                "EnterInitializationMode",
-                fmi::fmi2EnterInitializationMode(c),
-            ),
-            ("ExitInitializationMode", fmi::fmi2ExitInitializationMode(c)),
-            ("Terminate", fmi::fmi2Terminate(c)),
-            ("Reset", fmi::fmi2Reset(c)),
-            (
-                "GetReal",
-                fmi::fmi2GetReal(c, vr.as_ptr(), 1, real.as_mut_ptr()),
-            ),
-            (
-                "GetInteger",
-                fmi::fmi2GetInteger(c, vr.as_ptr(), 1, int.as_mut_ptr()),
-            ),
-            (
-                "GetBoolean",
-                fmi::fmi2GetBoolean(c, vr.as_ptr(), 1, int.as_mut_ptr()),
-            ),
-            (
-                "GetString",
-                fmi::fmi2GetString(c, vr.as_ptr(), 1, string.as_mut_ptr()),
-            ),
-            (
-                "SetReal",
-                fmi::fmi2SetReal(c, vr.as_ptr(), 1, real.as_ptr()),
-            ),
-            (
-                "SetInteger",
-                fmi::fmi2SetInteger(c, vr.as_ptr(), 1, int.as_ptr()),
-            ),
-            (
-                "SetBoolean",
-                fmi::fmi2SetBoolean(c, vr.as_ptr(), 1, int.as_ptr()),
-            ),
-            (
-                "SetString",
-                fmi::fmi2SetString(c, vr.as_ptr(), 1, string.as_ptr()),
-            ),
-            ("GetFMUstate", fmi::fmi2GetFMUstate(c, &mut state)),
-            ("SetFMUstate", fmi::fmi2SetFMUstate(c, state)),
-            ("FreeFMUstate", fmi::fmi2FreeFMUstate(c, &mut state)),
-            (
-                "SerializedFMUstateSize",
-                fmi::fmi2SerializedFMUstateSize(c, state, &mut size),
-            ),
-            (
-                "SerializeFMUstate",
-                fmi::fmi2SerializeFMUstate(c, state, bytes.as_mut_ptr(), bytes.len()),
-            ),
-            (
-                "DeSerializeFMUstate",
-                fmi::fmi2DeSerializeFMUstate(c, bytes.as_ptr(), bytes.len(), &mut state),
-            ),
-            (
-                "GetDirectionalDerivative",
-                fmi::fmi2GetDirectionalDerivative(
-                    c,
-                    vr.as_ptr(),
-                    1,
-                    vr.as_ptr(),
-                    1,
-                    real.as_ptr(),
-                    real.as_mut_ptr(),
-                ),
-            ),
-            (
-                "SetRealInputDerivatives",
-                fmi::fmi2SetRealInputDerivatives(c, vr.as_ptr(), 1, order.as_ptr(), real.as_ptr()),
-            ),
-            (
-                "GetRealOutputDerivatives",
-                fmi::fmi2GetRealOutputDerivatives(
-                    c,
-                    vr.as_ptr(),
-                    1,
-                    order.as_ptr(),
-                    real.as_mut_ptr(),
-                ),
-            ),
-            ("DoStep", fmi::fmi2DoStep(c, 0.0, 1e-4, 1)),
-            ("CancelStep", fmi::fmi2CancelStep(c)),
-            ("GetStatus", fmi::fmi2GetStatus(c, 0, int.as_mut_ptr())),
-            (
-                "GetRealStatus",
-                fmi::fmi2GetRealStatus(c, 2, real.as_mut_ptr()),
-            ),
-            (
-                "GetIntegerStatus",
-                fmi::fmi2GetIntegerStatus(c, 0, int.as_mut_ptr()),
-            ),
-            (
-                "GetBooleanStatus",
-                fmi::fmi2GetBooleanStatus(c, 3, int.as_mut_ptr()),
-            ),
-            (
-                "GetStringStatus",
-                fmi::fmi2GetStringStatus(c, 0, string.as_mut_ptr()),
-            ),
-        ]
-    }
-}
-
 #[test]
 fn null_and_foreign_components_are_refused_by_every_export() {
-    // A zeroed block as large as an instance: readable, but not one of ours.
-    let foreign = vec![0u64; std::mem::size_of::<brakegroan::instance::Instance>() / 8 + 64];
-    for (what, c) in [
-        ("NULL", null_mut()),
-        ("foreign", foreign.as_ptr() as Fmi2Component),
-    ] {
-        let results = unsafe { call_every_export(c) };
-        assert_eq!(results.len(), 30);
-        for (name, status) in results {
-            assert_eq!(status, ERROR, "fmi2{name} with a {what} component");
-        }
-        unsafe { fmi::fmi2FreeInstance(c) }; // ignored
-    }
-    assert!(
-        foreign.iter().all(|&w| w == 0),
-        "the foreign block was written"
-    );
+    refuses_null_and_foreign_components(std::mem::size_of::<brakegroan::instance::Instance>());
 }
 
 #[test]
