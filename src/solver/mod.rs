@@ -1041,3 +1041,5 @@ impl Integrator {
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_exact;
