@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
-# Runs every test: formatting, lints, Rust unit and integration tests, then the fmpy/SciPy suite
-# against the packaged FMU. Creates the pinned Python venv (.venv) on first use.
+# Runs every test: formatting, lints, Rust unit and integration tests (the slow ones in release),
+# then the fmpy/SciPy suite against the packaged FMU. Creates the pinned Python venv (.venv) on
+# first use.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -11,6 +12,9 @@ echo "== cargo clippy -D warnings"
 cargo clippy --workspace --all-targets -- -D warnings
 echo "== cargo test"
 cargo test --workspace
+# Tests too slow for a debug build run once optimized (they are ignored in debug).
+echo "== cargo test --release: the slow tests"
+cargo test --release --test abi_robustness -- thousand_second_steps
 echo "== package the FMU"
 fmu="$(cargo run --quiet --release -p packaging)"
 echo "$fmu"
