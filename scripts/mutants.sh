@@ -1,0 +1,100 @@
+#!/usr/bin/env bash
+# Mutation testing: cargo-mutants changes the model's code one small edit at a time (an operator,
+# a comparison, a whole function body) and reruns the tests; a mutant the tests still pass is
+# "missed" and points at behaviour no test pins down. See docs/testing.md for the last counts.
+#
+#   scripts/mutants.sh [options] [FILE ...]
+#
+# FILE: source files or globs to mutate (relative to the repository). Default: the model
+# crate's physics, solver and instance code, plus the generic FMI layer crate when the
+# workspace has one (a member whose name contains "fmi").
+#
+# Options:
+#   --re REGEX     only mutants whose description matches (e.g. 'Curvature|lift_off')
+#   --shard K/N    the K-th of N slices of the mutants (K from 0), to spread a full run out
+#   --list         list the mutants and exit, building nothing
+#   --pytest       test each mutant with the FMU-level pytest suite too (packages the mutated
+#                  FMU in release and runs tests/python: minutes per mutant)
+#   --jobs N       mutants built and tested at once (default 1: the build is the bottleneck)
+#   --out DIR      where cargo-mutants writes mutants.out/ (default: the repository root)
+#
+# The Rust tests run with `--lib` (unit tests; integration tests of the C ABI are left to the
+# full suite), which keeps each mutant to seconds after its incremental build. Needs
+# cargo-mutants: `cargo install cargo-mutants --locked`.
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+cd "$root"
+
+regex="" shard="" layer=0 list=0 pytest=0 jobs=1 out="." files=()
+while (($#)); do
+    case "$1" in
+        --re) regex="$2"; shift 2 ;;
+        --shard) shard="$2"; shift 2 ;;
+        --list) list=1; shift ;;
+        --pytest) pytest=1; shift ;;
+        --jobs) jobs="$2"; shift 2 ;;
+        --out) out="$2"; shift 2 ;;
+        -h|--help) sed -n '2,24p' "$0"; exit 0 ;;
+        -*) echo "mutants.sh: unknown option $1" >&2; exit 2 ;;
+        *) files+=("$1"); shift ;;
+    esac
+done
+
+if ! command -v cargo-mutants >/dev/null; then
+    echo "mutants.sh: cargo-mutants is not installed: cargo install cargo-mutants --locked" >&2
+    exit 2
+fi
+
+if ((${#files[@]} == 0)); then
+    files=("src/physics/*.rs" "src/solver/*.rs" "src/instance/*.rs")
+    # The generic FMI layer, once it is a crate of its own in the workspace.
+    while IFS= read -r dir; do
+        [[ -n "$dir" ]] && files+=("$dir/src/**/*.rs") && layer=1
+    done < <(cargo metadata --no-deps --format-version 1 | python3 -c '
+import json, os, sys
+root = sys.argv[1]
+for p in json.load(sys.stdin)["packages"]:
+    if "fmi" in p["name"].lower():
+        print(os.path.relpath(os.path.dirname(p["manifest_path"]), root))
+' "$root")
+fi
+
+# Each mutant is built in a copy of the tree; copying target/ starts that copy warm.
+args=(--copy-target=true --jobs "$jobs" --output "$out")
+for f in "${files[@]}"; do
+    args+=(--file "$f")
+done
+# The tests themselves are not mutated.
+args+=(--exclude "**/tests.rs" --exclude "**/tests_*.rs" --exclude "**/tests_*/**")
+# The FMI layer is exercised by the model crate's tests as much as by its own: test them all.
+((layer)) && args+=(--test-workspace=true)
+[[ -n "$regex" ]] && args+=(--re "$regex")
+[[ -n "$shard" ]] && args+=(--shard "$shard")
+
+if ((list)); then
+    exec cargo mutants --list "${args[@]}"
+fi
+
+# Build and run the unit tests only (-C reaches the build as well as the run).
+args+=(--cargo-arg=--lib)
+test_args=()
+if ((pytest)); then
+    # tests/fmu_suite.rs packages the mutated tree's FMU and runs pytest against it; it is
+    # ignored in ordinary runs.
+    python="$(scripts/python-env.sh | tail -n 1)"
+    export BRAKEGROAN_PYTHON="$python"
+    args+=(--cargo-arg=--test --cargo-arg=fmu_suite)
+    test_args+=(-- --include-ignored)
+fi
+
+mkdir -p "$out"
+status=0
+cargo mutants "${args[@]}" ${test_args[@]+-- "${test_args[@]}"} || status=$?
+# cargo-mutants exits 2 when mutants were missed, 3 on timeouts: the counts say which.
+summary="$out/mutants.out"
+echo "== mutants: $*"
+for kind in caught missed unviable timeout; do
+    printf '%-9s %s\n' "$kind" "$( (grep -c . "$summary/$kind.txt" 2>/dev/null) || echo 0)"
+done
+echo "(lists in $summary/{caught,missed,unviable,timeout}.txt)"
+exit "$status"
