@@ -413,3 +413,5 @@ pub fn sticking_torque_functional(
 
 #[cfg(test)]
 mod tests;
+#[cfg(test)]
+mod tests_paper;
