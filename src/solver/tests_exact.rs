@@ -1,6 +1,7 @@
 //! The solver against an exact reference written independently of it (see [`reference`]):
 //! grazing switches inside an internal piece, ramped loads, the friction law's bookkeeping.
 
+mod bound;
 mod contact;
 mod graze;
 mod ramps;

@@ -183,6 +183,11 @@ impl Exact {
         }
     }
 
+    /// `M` of `z' = M z`.
+    pub fn dynamics(&self) -> &DMatrix<f64> {
+        &self.m
+    }
+
     pub fn z(&self, t: f64) -> DVector<f64> {
         (&self.m * t).exp() * &self.z0
     }

@@ -1,0 +1,73 @@
+//! The curvature bound that lets the screening skip pieces (`Curvature::clears`), against the
+//! largest curvature a switching function can have at a given energy, found independently: the
+//! sticking torque's second derivative `c' M^2 z` (the paper's equations, [`Exact`]) maximized
+//! over deviations of energy norm `|z|_Q = N`, which gives `N sqrt(w' Q^-1 w)` with `w = M'^2 c`
+//! and `Q` the stiffness and inertia matrices. A piece whose ends are below zero by more than
+//! `L^2 / 8` times that can be cleared; by less, it must go to the full screening.
+
+use super::reference::{Exact, Linear};
+use crate::physics::{self, Parameters, State, reduce_sticking, static_equilibrium};
+use crate::solver::{Curvature, EventFunction, breakaway_watch, sticking_energy};
+use nalgebra::{DMatrix, SVector};
+
+const AT: Parameters = Parameters::AUTOMATIC;
+
+/// The largest `|T_stick''|` over sticking deviations of unit energy norm.
+fn worst_curvature() -> f64 {
+    let exact = Exact::sticking(&AT, &State::zeros(), Linear::default(), Linear::default());
+    let m = exact.dynamics().view((0, 0), (6, 6)).into_owned();
+    let c = exact.sticking_torque(&AT).rows(0, 6).into_owned();
+    let w = (&m * &m).transpose() * c;
+    let mut q = DMatrix::<f64>::zeros(6, 6);
+    let k = [
+        [AT.kd, -AT.kd, 0.0],
+        [-AT.kd, AT.kd + AT.kt + AT.kb, -AT.kt],
+        [0.0, -AT.kt, AT.kt],
+    ];
+    for i in 0..3 {
+        for j in 0..3 {
+            q[(i, j)] = k[i][j];
+        }
+    }
+    for (i, j) in [AT.jd, AT.jr + AT.jb, AT.jt].into_iter().enumerate() {
+        q[(3 + i, 3 + i)] = j;
+    }
+    let inverse = q.cholesky().expect("positive definite").inverse();
+    w.dot(&(&inverse * &w)).sqrt()
+}
+
+#[test]
+fn the_bound_clears_a_piece_exactly_when_its_ends_are_below_the_worst_bend() {
+    let (c, d) = physics::sticking_torque_functional(&AT);
+    let watch = breakaway_watch(&EventFunction { c, d }, &AT);
+    let system = physics::sticking_system(&AT);
+    let bound = Curvature::new(&system, sticking_energy(&AT), &watch.events)
+        .expect("the sticking system loses energy");
+    let worst = worst_curvature();
+    // An equilibrium away from zero, and deviations from it of a chosen energy norm.
+    let (x_eq, _) = reduce_sticking(&static_equilibrium(&AT, 76.8, 0.0));
+    assert!(x_eq.amax() > 0.0);
+    let direction = SVector::<f64, 6>::from([1e-4, -3e-5, 2e-4, 0.03, -0.05, 0.01]);
+    let q = sticking_energy(&AT);
+    let unit = direction / direction.dot(&(q * direction)).sqrt();
+    for norm in [1e-2, 1e2] {
+        let x = x_eq + unit * norm;
+        for length in [1e-4, 8e-4] {
+            let bend = length * length / 8.0 * norm * worst;
+            for event in 0..2 {
+                for (factor, clears) in [(1.001, true), (0.999, false)] {
+                    let gap = factor * bend;
+                    let mut start = [-1e9; 2];
+                    let mut end = [-1e9; 2];
+                    start[event] = -gap;
+                    end[event] = -2.0 * gap;
+                    let verdict = bound.clears((&x, &x_eq), length, &start, &end);
+                    assert_eq!(verdict, clears, "{norm} {length} {event} {factor}");
+                    // The nearer end decides, whichever it is.
+                    let swapped = bound.clears((&x, &x_eq), length, &end, &start);
+                    assert_eq!(swapped, clears, "{norm} {length} {event} {factor}");
+                }
+            }
+        }
+    }
+}
