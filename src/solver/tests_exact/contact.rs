@@ -197,3 +197,39 @@ fn tunable_friction_applies_from_the_next_step() {
     }
     assert!(slip_line(&AT, 76.8, 0.0) < 1200.0);
 }
+
+#[test]
+fn pads_lifting_from_zero_force_give_no_friction_rate() {
+    // Fn exactly 0 and falling: the effective force max(Fn, 0) stays 0, so do its rate and the
+    // friction's share of the accelerations' rates.
+    let mut x = static_equilibrium(&AT, 76.8, 0.0);
+    x[5] = 0.3;
+    let ramp = LoadRamp {
+        start: loads(0.0, 76.8),
+        slope: Loads {
+            normal_force: -2000.0,
+            ..Loads::default()
+        },
+    };
+    let mut integrator = Integrator::at_equilibrium(&AT, &ramp.start);
+    integrator.set_motion(Motion {
+        state: x,
+        contact: Contact::Slipping(Direction::Forward),
+        transitions: 0,
+    });
+    let (first, second, torque_rate) = integrator.rates(&ramp, 0.0);
+    assert_eq!(torque_rate, 0.0);
+    let free = Exact::slipping(
+        &AT,
+        &x,
+        1.0,
+        Linear::default(),
+        Linear::constant(76.8),
+        Linear::default(),
+    );
+    let (expected_first, expected_second) = free.state_rates(0.0);
+    for i in 0..8 {
+        assert!((first[i] - expected_first[i]).abs() < 1e-9 * (1.0 + expected_first[i].abs()));
+        assert!((second[i] - expected_second[i]).abs() < 1e-9 * (1.0 + expected_second[i].abs()));
+    }
+}
