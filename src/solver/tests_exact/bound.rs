@@ -69,5 +69,14 @@ fn the_bound_clears_a_piece_exactly_when_its_ends_are_below_the_worst_bend() {
                 }
             }
         }
+        // A margin for rounding that grows with the ends' size: with the far end 1e7 bends
+        // down, the near one must clear the bend by a hundredth of it (1e-9 of 1e7).
+        let bend = 1e-4 * 1e-4 / 8.0 * norm * worst;
+        for (near, clears) in [(1.001, false), (1.02, true)] {
+            let start = [-near * bend, -1e9];
+            let end = [-1e7 * bend, -1e9];
+            let verdict = bound.clears((&x, &x_eq), 1e-4, &start, &end);
+            assert_eq!(verdict, clears, "{norm} {near}");
+        }
     }
 }
