@@ -13,6 +13,7 @@
 #   --re REGEX     only mutants whose description matches (e.g. 'Curvature|lift_off')
 #   --shard K/N    the K-th of N slices of the mutants (K from 0), to spread a full run out
 #   --list         list the mutants and exit, building nothing
+#   --iterate      test again only what the last run in --out did not catch (after new tests)
 #   --pytest       test each mutant with the FMU-level pytest suite too (packages the mutated
 #                  FMU in release and runs tests/python: minutes per mutant)
 #   --jobs N       mutants built and tested at once (default 1: the build is the bottleneck)
@@ -25,16 +26,18 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 
-regex="" shard="" layer=0 list=0 pytest=0 jobs=1 out="." files=()
+invocation="$*"
+regex="" shard="" layer=0 list=0 iterate=0 pytest=0 jobs=1 out="." files=()
 while (($#)); do
     case "$1" in
         --re) regex="$2"; shift 2 ;;
         --shard) shard="$2"; shift 2 ;;
         --list) list=1; shift ;;
+        --iterate) iterate=1; shift ;;
         --pytest) pytest=1; shift ;;
         --jobs) jobs="$2"; shift 2 ;;
         --out) out="$2"; shift 2 ;;
-        -h|--help) sed -n '2,24p' "$0"; exit 0 ;;
+        -h|--help) sed -n '2,25p' "$0"; exit 0 ;;
         -*) echo "mutants.sh: unknown option $1" >&2; exit 2 ;;
         *) files+=("$1"); shift ;;
     esac
@@ -70,6 +73,7 @@ args+=(--exclude "**/tests.rs" --exclude "**/tests_*.rs" --exclude "**/tests_*/*
 ((layer)) && args+=(--test-workspace=true)
 [[ -n "$regex" ]] && args+=(--re "$regex")
 [[ -n "$shard" ]] && args+=(--shard "$shard")
+((iterate)) && args+=(--iterate)
 
 if ((list)); then
     exec cargo mutants --list "${args[@]}"
@@ -92,7 +96,7 @@ status=0
 cargo mutants "${args[@]}" ${test_args[@]+-- "${test_args[@]}"} || status=$?
 # cargo-mutants exits 2 when mutants were missed, 3 on timeouts: the counts say which.
 summary="$out/mutants.out"
-echo "== mutants: $*"
+echo "== scripts/mutants.sh $invocation"
 for kind in caught missed unviable timeout; do
     printf '%-9s %s\n' "$kind" "$( (grep -c . "$summary/$kind.txt" 2>/dev/null) || echo 0)"
 done
