@@ -5,8 +5,12 @@
 mod friction;
 mod modal;
 
-pub use friction::{Contact, Direction, effective_normal_force, zero_slip_contact};
-pub use modal::{ModalAnalysis, Mode, modal_analysis, spectral_radius};
+pub use friction::{
+    BREAKAWAY_TOLERANCE, Contact, Direction, breaks_away, effective_normal_force, zero_slip_contact,
+};
+pub use modal::{
+    ModalAnalysis, Mode, SWEEPS_PER_EIGENVALUE, eigenvalues, modal_analysis, spectral_radius,
+};
 
 use nalgebra::{Matrix3, SMatrix, SVector, Vector3};
 
@@ -137,12 +141,13 @@ impl Parameters {
         let slipping = slipping_system(self);
         let sticking = sticking_system(self);
         let sane = |v: &f64| v.abs() < MAX_COEFFICIENT;
-        for (name, value, row) in [
-            ("Jd", self.jd, 4),
-            ("Jr", self.jr, 5),
-            ("Jb", self.jb, 6),
-            ("Jt", self.jt, 7),
-        ] {
+        let inertias = [
+            ("Jd", self.jd, DRIVE_SPEED),
+            ("Jr", self.jr, ROTOR_SPEED),
+            ("Jb", self.jb, BRAKE_SPEED),
+            ("Jt", self.jt, TIRE_SPEED),
+        ];
+        for (name, value, row) in inertias {
             let fine = slipping.a.row(row).iter().all(sane) && slipping.g.row(row).iter().all(sane);
             if !fine {
                 return Err(ParameterError {
@@ -157,6 +162,22 @@ impl Parameters {
                 name: "Jr",
                 value: self.jr,
                 rule: "with Jb makes the sticking equations overflow",
+            });
+        }
+        // Finite coefficients can still span so many orders of magnitude that the eigenvalues
+        // (the time scales the solver resolves) cannot be computed in floating point: name the
+        // inertia whose row holds the largest coefficient.
+        if modal::eigenvalues(&slipping.a).is_none() || modal::eigenvalues(&sticking.a).is_none() {
+            let largest = |row: usize| slipping.a.row(row).amax();
+            let (name, value, _) = inertias
+                .into_iter()
+                .max_by(|a, b| largest(a.2).total_cmp(&largest(b.2)))
+                .unwrap_or(inertias[0]);
+            return Err(ParameterError {
+                name,
+                value,
+                rule: "with the stiffnesses and dampings acting on it gives time scales too far \
+                       apart for floating point: the eigenvalues of the equations do not converge",
             });
         }
         Ok(())

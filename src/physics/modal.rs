@@ -2,7 +2,29 @@
 //! paper are their damped natural frequencies and damping ratios.
 
 use super::{Parameters, slipping_system, sticking_system};
+use nalgebra::{Complex, DMatrix, SMatrix, linalg::Schur};
 use std::f64::consts::PI;
+
+/// QR sweeps allowed per eigenvalue, as LAPACK's `dhseqr` allows (`30 max(10, n)` in all): a
+/// well-posed matrix converges in a handful; one whose entries span so many orders of magnitude
+/// that the iteration cannot deflate would otherwise never stop.
+pub const SWEEPS_PER_EIGENVALUE: usize = 30;
+
+/// The eigenvalues of `a`, or `None` if the shifted QR iteration does not converge within
+/// [`SWEEPS_PER_EIGENVALUE`] sweeps per eigenvalue (never an unbounded loop).
+pub fn eigenvalues<const N: usize>(a: &SMatrix<f64, N, N>) -> Option<Vec<Complex<f64>>> {
+    let sweeps = SWEEPS_PER_EIGENVALUE * N.max(10);
+    let dynamic = DMatrix::from_column_slice(N, N, a.as_slice());
+    let schur = Schur::try_new(dynamic, f64::EPSILON, sweeps)?;
+    Some(schur.complex_eigenvalues().iter().copied().collect())
+}
+
+/// The largest absolute row sum of `a`: an upper bound of every eigenvalue's magnitude.
+fn row_sum_norm<const N: usize>(a: &SMatrix<f64, N, N>) -> f64 {
+    a.row_iter()
+        .map(|row| row.iter().map(|v| v.abs()).sum::<f64>())
+        .fold(0.0, f64::max)
+}
 
 /// One vibration mode (a complex-conjugate eigenvalue pair) or one real (rigid-body or
 /// overdamped) eigenvalue.
@@ -30,7 +52,7 @@ impl ModalAnalysis {
     }
 }
 
-fn modes_of(eigenvalues: impl Iterator<Item = nalgebra::Complex<f64>>) -> Vec<Mode> {
+fn modes_of(eigenvalues: impl Iterator<Item = Complex<f64>>) -> Vec<Mode> {
     let mut modes: Vec<Mode> = eigenvalues
         // One of each conjugate pair; real eigenvalues are kept once each.
         .filter(|l| l.im >= 0.0)
@@ -56,33 +78,30 @@ fn modes_of(eigenvalues: impl Iterator<Item = nalgebra::Complex<f64>>) -> Vec<Mo
     modes
 }
 
-/// Eigen-decomposition of the slipping (8x8) and sticking (6x6) system matrices.
+/// Eigen-decomposition of the slipping (8x8) and sticking (6x6) system matrices. Parameters
+/// that pass [`Parameters::validate`] always converge; for others a state whose eigenvalues do
+/// not converge gets no modes.
 pub fn modal_analysis(p: &Parameters) -> ModalAnalysis {
+    let modes = |values: Option<Vec<Complex<f64>>>| modes_of(values.into_iter().flatten());
     ModalAnalysis {
-        slipping: modes_of(
-            slipping_system(p)
-                .a
-                .complex_eigenvalues()
-                .into_iter()
-                .copied(),
-        ),
-        sticking: modes_of(
-            sticking_system(p)
-                .a
-                .complex_eigenvalues()
-                .into_iter()
-                .copied(),
-        ),
+        slipping: modes(eigenvalues(&slipping_system(p).a)),
+        sticking: modes(eigenvalues(&sticking_system(p).a)),
     }
 }
 
 /// The largest eigenvalue magnitude of either contact state (rad/s): the fastest the state can
-/// change, which bounds the solver's internal piece length.
+/// change, which bounds the solver's internal piece length. Where the eigenvalues do not
+/// converge (parameters [`Parameters::validate`] refuses) the largest absolute row sum stands in:
+/// it bounds every eigenvalue, so pieces are only shorter than needed.
 pub fn spectral_radius(p: &Parameters) -> f64 {
-    let slip = slipping_system(p).a.complex_eigenvalues();
-    let stick = sticking_system(p).a.complex_eigenvalues();
-    slip.iter()
-        .chain(stick.iter())
-        .map(|l| l.norm())
-        .fold(0.0, f64::max)
+    let slip = slipping_system(p).a;
+    let stick = sticking_system(p).a;
+    match (eigenvalues(&slip), eigenvalues(&stick)) {
+        (Some(slip), Some(stick)) => slip
+            .iter()
+            .chain(&stick)
+            .map(|l| l.norm())
+            .fold(0.0, f64::max),
+        _ => row_sum_norm(&slip).max(row_sum_norm(&stick)),
+    }
 }

@@ -168,3 +168,42 @@ fn parameters_outside_physics_are_named() {
     };
     assert_eq!(huge.validate().unwrap_err().name, "Jb");
 }
+
+/// Finite parameters that pass the overflow checks but whose eigenvalue iteration never
+/// converged (it looped forever inside nalgebra's `complex_eigenvalues`): refused, naming the
+/// inertia whose equations carry the largest coefficient (kd / Jd = 2.4e64 /s^2).
+const SCALES_TOO_FAR_APART: Parameters = Parameters {
+    jd: 9.037e-27,
+    jt: 2.45e-32,
+    kd: 2.162e38,
+    kt: 3.716e10,
+    dd: 9.448e29,
+    dt: 8.302e24,
+    ..Parameters::AUTOMATIC
+};
+
+#[test]
+fn time_scales_too_far_apart_are_refused_in_bounded_time() {
+    // The iteration is bounded by SWEEPS_PER_EIGENVALUE: it gives up instead of looping.
+    assert_eq!(eigenvalues(&slipping_system(&SCALES_TOO_FAR_APART).a), None);
+    let e = SCALES_TOO_FAR_APART.validate().unwrap_err();
+    assert_eq!(e.name, "Jd");
+    assert_eq!(e.value, 9.037e-27);
+    assert!(e.to_string().contains("do not converge"), "{e}");
+    // What the solver would use instead is an upper bound: the largest absolute row sum,
+    // here the drive's row (kd + cd... over Jd), at least kd / Jd.
+    let rho = spectral_radius(&SCALES_TOO_FAR_APART);
+    assert!(rho >= 2.162e38 / 9.037e-27, "{rho}");
+    assert!(rho.is_finite());
+}
+
+#[test]
+fn the_bounded_eigenvalues_are_the_unbounded_ones_where_both_converge() {
+    // The paper's vehicles: the same bits as nalgebra's unbounded iteration.
+    for p in [Parameters::AUTOMATIC, Parameters::MANUAL] {
+        let a = slipping_system(&p).a;
+        let bounded = eigenvalues(&a).unwrap();
+        let unbounded: Vec<_> = a.complex_eigenvalues().iter().copied().collect();
+        assert_eq!(bounded, unbounded);
+    }
+}

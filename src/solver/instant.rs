@@ -11,8 +11,10 @@ impl Integrator {
     pub fn holds(&self, loads: &Loads) -> bool {
         let p = self.parameters();
         self.contact() != Contact::Sticking
-            || physics::sticking_torque(p, self.state()).abs()
-                <= p.rb * p.mu_s * physics::effective_normal_force(loads.normal_force)
+            || !physics::breaks_away(
+                physics::sticking_torque(p, self.state()),
+                p.rb * p.mu_s * physics::effective_normal_force(loads.normal_force),
+            )
     }
 
     /// First and second time derivatives of the state, and the rate of the pad's friction

@@ -94,16 +94,29 @@ pub struct Switch {
     pub breakaway_torque: f64,
 }
 
-/// Why a step could not be completed.
+/// Why a step could not be completed. The integrator's motion is left consistent at
+/// [`SolverError::reached`] seconds into the step: the step can be reported as done that far.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum SolverError {
-    /// More switches than [`MAX_SWITCHES_PER_PIECE`] allows.
+    /// More switches than [`MAX_SWITCHES_PER_PIECE`] allows; the motion is at the last switch,
+    /// `at` into the step.
     Chattering { switches: usize, at: f64 },
     /// The step would need more than [`MAX_PIECES_PER_STEP`] internal pieces: the parameters
-    /// are too stiff for this communication step to end in bounded time.
+    /// are too stiff for this communication step to end in bounded time. Nothing was done.
     TooStiff { pieces: f64 },
-    /// The state left the finite numbers.
+    /// The state would leave the finite numbers after `at` into the step; the motion is the
+    /// last finite one, at `at`.
     NonFinite { at: f64 },
+}
+
+impl SolverError {
+    /// How far into the step the motion got (s): where it is left, consistent.
+    pub fn reached(&self) -> f64 {
+        match *self {
+            SolverError::Chattering { at, .. } | SolverError::NonFinite { at } => at,
+            SolverError::TooStiff { .. } => 0.0,
+        }
+    }
 }
 
 impl std::fmt::Display for SolverError {
@@ -115,7 +128,10 @@ impl std::fmt::Display for SolverError {
                  (at most {MAX_SWITCHES_PER_PIECE} per internal piece)"
             ),
             SolverError::NonFinite { at } => {
-                write!(f, "the state became non-finite {at:e} s into the step")
+                write!(
+                    f,
+                    "the state would become non-finite after {at:e} s into the step"
+                )
             }
             SolverError::TooStiff { pieces } => write!(
                 f,
@@ -228,6 +244,19 @@ pub(crate) fn dot<const N: usize>(a: &SVector<f64, N>, b: &SVector<f64, N>) -> f
     }
 }
 
+/// How a watch's event functions decide a switch.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Crossing {
+    /// A stick breaks away only where its torque exceeds the limit: an event function that
+    /// merely reaches zero (zero torque against a zero limit) holds.
+    Exceeds,
+    /// Slip ends where the slip velocity reaches zero. A slip that starts at zero slip was just
+    /// made by the friction law (|T| above rb mu_s Fn >= rb mu_k Fn), so its slip velocity
+    /// cannot turn back at once: a rise of the event function there is rounding (it is exactly
+    /// zero with mu_s = mu_k, where slip departs tangentially).
+    Reaches,
+}
+
 /// An event function `e = c . x + d . v`: the contact holds while `e < 0`.
 #[derive(Clone, Copy, Debug)]
 struct EventFunction<const N: usize, const K: usize> {
@@ -246,6 +275,7 @@ struct Watch<const N: usize, const K: usize, const M: usize> {
     /// Whether event `m`'s `c` is event 0's negated: then `c_m . x` is `-(c_0 . x)` (rounding
     /// is symmetric), computed once.
     mirrored: [bool; M],
+    crossing: Crossing,
 }
 
 /// A bound on how far the watched event functions can bend within a piece, for a system that
@@ -267,6 +297,9 @@ struct Curvature<const N: usize, const K: usize, const M: usize> {
     energy: SMatrix<f64, N, N>,
     /// `|A'^2 c_m|_*`, a little inflated against rounding.
     sharpness: [f64; M],
+    /// `|c_m|_*`, likewise: how far `e_m` can ever get from its value at the equilibrium, per
+    /// unit of `|z|_Q`.
+    reach: [f64; M],
     /// The inputs that move the system (a nonzero column of `G`): the bound needs them held.
     moving: [bool; K],
 }
@@ -286,28 +319,33 @@ impl<const N: usize, const K: usize, const M: usize> Curvature<N, K, M> {
         let change = a.transpose() * dynamic(&energy) + dynamic(&energy) * &a;
         let change = (&change + change.transpose()) * 0.5;
         let scale = change.amax().max(f64::MIN_POSITIVE);
-        if change.symmetric_eigenvalues().max() > 1e-9 * scale {
+        // Bounded like every eigenvalue iteration here: no bound where it does not converge.
+        let sweeps = physics::SWEEPS_PER_EIGENVALUE * N.max(10);
+        let change = nalgebra::linalg::SymmetricEigen::try_new(change, f64::EPSILON, sweeps)?;
+        if change.eigenvalues.max() > 1e-9 * scale {
             return None;
         }
         let g = DMatrix::from_column_slice(N, K, system.g.as_slice());
         let equilibrium = -(a.clone().try_inverse()? * g);
         let equilibrium = SMatrix::<f64, N, K>::from_column_slice(equilibrium.as_slice());
         let a2 = &a * &a;
-        let sharpness = std::array::from_fn(|m| {
-            let c = DMatrix::from_column_slice(N, 1, events[m].c.as_slice());
-            let w = a2.transpose() * c;
-            w.dot(&(&inverse_energy * &w)).max(0.0).sqrt() * (1.0 + 1e-6)
-        });
+        let dual_norm =
+            |w: &DMatrix<f64>| w.dot(&(&inverse_energy * w)).max(0.0).sqrt() * (1.0 + 1e-6);
+        let event = |m: usize| DMatrix::from_column_slice(N, 1, events[m].c.as_slice());
+        let sharpness = std::array::from_fn(|m| dual_norm(&(a2.transpose() * event(m))));
+        let reach = std::array::from_fn(|m| dual_norm(&event(m)));
         let moving = std::array::from_fn(|j| system.g.column(j).iter().any(|&g| g != 0.0));
         let bound = Curvature {
             equilibrium,
             energy,
             sharpness,
+            reach,
             moving,
         };
         bound
             .sharpness
             .iter()
+            .chain(&bound.reach)
             .all(|s| s.is_finite())
             .then_some(bound)
     }
@@ -333,13 +371,29 @@ impl<const N: usize, const K: usize, const M: usize> Curvature<N, K, M> {
 }
 
 impl<const N: usize, const K: usize, const M: usize> Watch<N, K, M> {
-    fn new(events: [EventFunction<N, K>; M]) -> Self {
+    fn new(events: [EventFunction<N, K>; M], crossing: Crossing) -> Self {
         let rows = std::array::from_fn(|i| events.iter().any(|f| f.c[i] != 0.0));
         Watch {
             events,
             rows,
             all_rows: rows.iter().all(|&r| r),
             mirrored: std::array::from_fn(|m| m > 0 && events[m].c == -events[0].c),
+            crossing,
+        }
+    }
+
+    /// The first crossing of event `f` in a piece whose trajectory is `taylor`.
+    fn first_crossing(
+        &self,
+        taylor: &Taylor<N>,
+        f: &EventFunction<N, K>,
+        (v0, v1): (&SVector<f64, K>, &SVector<f64, K>),
+        length: f64,
+    ) -> Option<f64> {
+        let p = taylor.functional(&f.c, &f.d, v0, v1);
+        match self.crossing {
+            Crossing::Exceeds => first_crossing(&p, length, true),
+            Crossing::Reaches => first_crossing(&p.without_rise_at_zero(), length, false),
         }
     }
 
@@ -628,9 +682,8 @@ impl<const N: usize, const K: usize> Dynamics<N, K> {
                 if self.rates_suspect(watch, (x, v0), (&end, &v_end), v1) {
                     let taylor = Taylor::new(&self.system, x, v0, v1, length);
                     for f in &watch.events {
-                        let p = taylor.functional(&f.c, &f.d, v0, v1);
                         debug_assert_eq!(
-                            first_crossing(&p, length),
+                            watch.first_crossing(&taylor, f, (v0, v1), length),
                             None,
                             "bound cleared a crossing"
                         );
@@ -644,7 +697,7 @@ impl<const N: usize, const K: usize> Dynamics<N, K> {
         let first = watch
             .events
             .iter()
-            .filter_map(|f| first_crossing(&taylor.functional(&f.c, &f.d, v0, v1), length))
+            .filter_map(|f| watch.first_crossing(taylor, f, (v0, v1), length))
             .min_by(f64::total_cmp);
         match first {
             Some(offset) => Piece::Crossed {
@@ -691,17 +744,22 @@ fn breakaway_watch(
     torque: &EventFunction<STICK_STATES, STICK_INPUTS>,
     parameters: &Parameters,
 ) -> Watch<STICK_STATES, STICK_INPUTS, 2> {
-    let threshold = SVector::from([0.0, 0.0, 0.0, parameters.rb * parameters.mu_s]);
-    Watch::new([
-        EventFunction {
-            c: torque.c,
-            d: torque.d - threshold,
-        },
-        EventFunction {
-            c: -torque.c,
-            d: -torque.d - threshold,
-        },
-    ])
+    // Breakaway needs the torque beyond the limit by the tolerance the friction law allows.
+    let limit = parameters.rb * parameters.mu_s * (1.0 + physics::BREAKAWAY_TOLERANCE);
+    let threshold = SVector::from([0.0, 0.0, 0.0, limit]);
+    Watch::new(
+        [
+            EventFunction {
+                c: torque.c,
+                d: torque.d - threshold,
+            },
+            EventFunction {
+                c: -torque.c,
+                d: -torque.d - threshold,
+            },
+        ],
+        Crossing::Exceeds,
+    )
 }
 
 /// The energy matrix of the sticking system's reduced state `[theta_d, theta_b, theta_t, w_d,
@@ -732,10 +790,13 @@ fn stop_watch(direction: Direction) -> Watch<STATES, SLIP_INPUTS, 1> {
     let mut c = SVector::<f64, STATES>::zeros();
     c[index::ROTOR_SPEED] = -s;
     c[index::BRAKE_SPEED] = s;
-    Watch::new([EventFunction {
-        c,
-        d: SVector::zeros(),
-    }])
+    Watch::new(
+        [EventFunction {
+            c,
+            d: SVector::zeros(),
+        }],
+        Crossing::Reaches,
+    )
 }
 
 fn direction_index(direction: Direction) -> usize {
@@ -862,7 +923,13 @@ impl Integrator {
         if self.division.0 != h {
             let pieces = (h / self.max_piece).ceil().max(1.0);
             if pieces.is_nan() || pieces > MAX_PIECES_PER_STEP {
-                return Err(SolverError::TooStiff { pieces });
+                return match self.settled(loads, h) {
+                    Some(state) => {
+                        self.motion.state = state;
+                        Ok(())
+                    }
+                    None => Err(SolverError::TooStiff { pieces }),
+                };
             }
             self.division = (h, pieces as usize, h / pieces);
         }
@@ -871,6 +938,8 @@ impl Integrator {
         let switch_limit = MAX_SWITCHES_PER_PIECE * (pieces + 1);
         let mut switches = 0;
         let mut tau = 0.0;
+        // Where the motion was last finite.
+        let mut reached = 0.0;
         for i in 0..pieces {
             let piece_end = if i + 1 == pieces {
                 h
@@ -884,6 +953,7 @@ impl Integrator {
                     _ => piece_end,
                 };
                 let length = if whole { piece } else { target - tau };
+                let last_finite = self.motion;
                 match self.advance_piece(loads, tau, length, whole) {
                     None => tau = target,
                     Some(offset) => {
@@ -897,11 +967,56 @@ impl Integrator {
                     }
                 }
                 if !self.motion.state.iter().all(|v| v.is_finite()) {
-                    return Err(SolverError::NonFinite { at: tau });
+                    self.motion = last_finite;
+                    return Err(SolverError::NonFinite { at: reached });
                 }
+                reached = tau;
             }
         }
         Ok(())
+    }
+
+    /// The state `h` later of a stick that provably holds for good under loads constant over the
+    /// step, or `None`. The energy about the equilibrium never grows (see [`Curvature`]), so
+    /// each breakaway event function stays within `|c_m|_* |z|_Q` of its value at rest; if that
+    /// keeps it below zero by far more than rounding, nothing can switch at any horizon and the
+    /// linear sticking motion `x_eq + exp(A h) (x - x_eq)` is the answer: a settled stick needs
+    /// no pieces, however long the step.
+    fn settled(&self, loads: &LoadRamp, h: f64) -> Option<State> {
+        if self.motion.contact != Contact::Sticking || loads.slope != Loads::default() {
+            return None;
+        }
+        let bound = self.breakaway_bound.as_ref()?;
+        let (y, offset) = physics::reduce_sticking(&self.motion.state);
+        let now = loads.start;
+        let force = physics::effective_normal_force(now.normal_force);
+        let v = SVector::from([now.drive_torque, now.slope_torque, offset, force]);
+        let y_eq = bound.equilibrium * v;
+        let z = y - y_eq;
+        let energy = z.dot(&(bound.energy * z)).max(0.0).sqrt();
+        let holds = self
+            .breakaway
+            .events
+            .iter()
+            .zip(&bound.reach)
+            .all(|(f, reach)| {
+                let at_rest = f.c.dot(&y_eq) + f.d.dot(&v);
+                let size = f.c.abs().dot(&y_eq.abs()) + f.d.abs().dot(&v.abs());
+                at_rest + reach * energy < -1e-9 * size
+            });
+        if !holds {
+            return None;
+        }
+        let a = &self.sticking.system.a;
+        let scaled = DMatrix::from_column_slice(STICK_STATES, STICK_STATES, a.as_slice()) * h;
+        // A finite exponent keeps the exponential's squarings bounded (at most ~1100).
+        if !scaled.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        let phi = scaled.exp();
+        let phi = SMatrix::<f64, STICK_STATES, STICK_STATES>::from_column_slice(phi.as_slice());
+        let x = physics::expand_sticking(&(y_eq + phi * z), offset);
+        x.iter().all(|v| v.is_finite()).then_some(x)
     }
 
     /// Advances from `tau` by `length` in the current contact; returns the offset of a switch.

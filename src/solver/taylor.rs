@@ -118,6 +118,16 @@ impl Polynomial {
         acc
     }
 
+    /// The polynomial with a rise at a zero start taken out: for an event function that starts
+    /// exactly at zero where the physics says it cannot rise (see `Crossing::Reaches`), a
+    /// positive first coefficient is rounding.
+    pub fn without_rise_at_zero(mut self) -> Polynomial {
+        if self.coefficients[0] == 0.0 {
+            self.coefficients[1] = self.coefficients[1].min(0.0);
+        }
+        self
+    }
+
     pub fn derivative(&self) -> Polynomial {
         let mut coefficients = [0.0; MAX_TERMS];
         for j in 1..self.len {
@@ -134,10 +144,12 @@ impl Polynomial {
 /// the fastest period apart, so no crossing and return can hide between two of them.
 const SAMPLES: usize = 16;
 
-/// The first `s` in `[0, length]` where `p` reaches zero from below, to machine precision; the
-/// returned point has `p(s) >= 0` or is the last representable point before it.
-/// A piece that starts at or above zero and rising crosses at 0.
-pub fn first_crossing(p: &Polynomial, length: f64) -> Option<f64> {
+/// The first `s` in `[0, length]` where `p` reaches zero from below (`strict`: exceeds zero),
+/// to machine precision; the returned point has `p(s) >= 0` (`> 0`) or is the last
+/// representable point before it. A piece that starts above zero, or at zero and rising,
+/// crosses at 0.
+pub fn first_crossing(p: &Polynomial, length: f64, strict: bool) -> Option<f64> {
+    let crossed = |value: f64| value > 0.0 || (!strict && value == 0.0);
     let dp = p.derivative();
     // The start and the samples, all evaluated up front (a scan that stops early would read
     // only some of them; the values are the same).
@@ -154,21 +166,25 @@ pub fn first_crossing(p: &Polynomial, length: f64) -> Option<f64> {
     }
     for i in 1..=SAMPLES {
         let (b, pb, db) = (points[i], values[i], slopes[i]);
-        if pb >= 0.0 {
+        if crossed(pb) {
             // Where p starts at zero (just switched) and dips first, search from its minimum.
-            let low = if pa < 0.0 { a } else { bisect(&dp, a, b) };
-            return Some(bisect(p, low, b));
+            let low = if pa < 0.0 {
+                a
+            } else {
+                bisect(&dp, a, b, false)
+            };
+            return Some(bisect(p, low, b, strict));
         }
         if da > 0.0 && db < 0.0 {
             // A maximum between the samples: does it touch zero?
-            let peak = bisect(&dp, a, b);
-            if p.eval(peak) >= 0.0 {
+            let peak = bisect(&dp, a, b, false);
+            if crossed(p.eval(peak)) {
                 let low = if pa < 0.0 {
                     a
                 } else {
-                    a.max(bisect(&dp, a, peak))
+                    a.max(bisect(&dp, a, peak, false))
                 };
-                return Some(bisect(p, low, peak));
+                return Some(bisect(p, low, peak, strict));
             }
         }
         (a, pa, da) = (b, pb, db);
@@ -181,15 +197,16 @@ pub fn first_crossing(p: &Polynomial, length: f64) -> Option<f64> {
 const LOOKAHEAD: usize = 3;
 const TREE: usize = (1 << LOOKAHEAD) - 1;
 
-/// Bisection for the crossing of `f` from below (`f(low) < 0 <= f(high)`, or the reverse sign
-/// pattern for a derivative's root): returns the upper end once the bracket is one ulp wide.
+/// Bisection for the crossing of `f` from below (`f(low) < 0 <= f(high)`, `strict`: `f(low) <= 0
+/// < f(high)`, or the reverse sign pattern for a derivative's root): returns the upper end once
+/// the bracket is one ulp wide.
 ///
 /// Plain bisection, one midpoint per round (at most ~64 rounds of a cheap polynomial, exact to
 /// the last bit), but each polynomial evaluation waits on the last; so the midpoints of the
 /// next [`LOOKAHEAD`] rounds down every branch are evaluated together, and the rounds then
 /// replayed from them: the same midpoints, the same values and the same path as one round at a
 /// time.
-fn bisect(f: &Polynomial, mut low: f64, mut high: f64) -> f64 {
+fn bisect(f: &Polynomial, mut low: f64, mut high: f64, strict: bool) -> f64 {
     let [f_low, f_high] = f.eval_many(&[low, high]);
     let rising = f_low <= f_high;
     let mut rounds = 0;
@@ -214,7 +231,8 @@ fn bisect(f: &Polynomial, mut low: f64, mut high: f64) -> f64 {
             if mid <= low || mid >= high {
                 return high;
             }
-            let in_lower_half = (values[k] >= 0.0) == rising;
+            let above = values[k] > 0.0 || (!strict && values[k] == 0.0);
+            let in_lower_half = above == rising;
             if in_lower_half {
                 high = mid;
             } else {
@@ -246,7 +264,7 @@ mod tests {
     #[test]
     fn crossing_of_a_line_is_exact() {
         // p(s) = s - 0.3 crosses at 0.3.
-        let s = first_crossing(&poly(&[-0.3, 1.0]), 1.0).unwrap();
+        let s = first_crossing(&poly(&[-0.3, 1.0]), 1.0, false).unwrap();
         assert!((s - 0.3).abs() <= 1e-16, "{s}");
     }
 
@@ -256,16 +274,16 @@ mod tests {
         // every sample, positive only within 1e-3 of c.
         let c = 8.5 / 16.0;
         let p = poly(&[-c * c + 1e-6, 2.0 * c, -1.0]);
-        let s = first_crossing(&p, 1.0).unwrap();
+        let s = first_crossing(&p, 1.0, false).unwrap();
         assert!((s - (c - 1e-3)).abs() < 1e-12, "{s}");
     }
 
     #[test]
     fn start_at_zero_and_falling_is_not_a_crossing() {
         // p(s) = -s: starts at zero going down.
-        assert_eq!(first_crossing(&poly(&[0.0, -1.0]), 1.0), None);
+        assert_eq!(first_crossing(&poly(&[0.0, -1.0]), 1.0, false), None);
         // p(s) = -s + 2 s^2: starts at zero, dips, comes back at 0.5.
-        let s = first_crossing(&poly(&[0.0, -1.0, 2.0]), 1.0).unwrap();
+        let s = first_crossing(&poly(&[0.0, -1.0, 2.0]), 1.0, false).unwrap();
         assert!((s - 0.5).abs() < 1e-15, "{s}");
     }
 
@@ -330,7 +348,42 @@ mod tests {
 
     #[test]
     fn positive_start_crosses_at_once() {
-        assert_eq!(first_crossing(&poly(&[1e-20, -1.0]), 1.0), Some(0.0));
-        assert_eq!(first_crossing(&poly(&[0.0, 1.0]), 1.0), Some(0.0));
+        assert_eq!(first_crossing(&poly(&[1e-20, -1.0]), 1.0, false), Some(0.0));
+        assert_eq!(first_crossing(&poly(&[0.0, 1.0]), 1.0, false), Some(0.0));
+    }
+
+    #[test]
+    fn a_function_that_only_touches_zero_crosses_unless_strict() {
+        // p(s) = 0 throughout (zero torque against a zero limit): it reaches zero at once, and
+        // never exceeds it.
+        let zero = poly(&[0.0, 0.0, 0.0]);
+        assert!(first_crossing(&zero, 1.0, false).is_some());
+        assert_eq!(first_crossing(&zero, 1.0, true), None);
+        // p(s) = -(4 s - 2)^2 touches zero at the sample s = 0.5 only (exact in binary).
+        let touch = poly(&[-4.0, 16.0, -16.0]);
+        let s = first_crossing(&touch, 1.0, false).unwrap();
+        assert!((s - 0.5).abs() < 1e-7, "{s}");
+        assert_eq!(first_crossing(&touch, 1.0, true), None);
+        // Strictly above zero from s = 0.3: found either way at the same instant.
+        let line = poly(&[-0.3, 1.0]);
+        let strict = first_crossing(&line, 1.0, true).unwrap();
+        assert!((strict - 0.3).abs() <= 1e-16, "{strict}");
+        assert!(line.eval(strict) > 0.0);
+    }
+
+    #[test]
+    fn a_rise_at_a_zero_start_is_taken_out() {
+        // 1e-18 s - s^2: a rounding-level rise, then a dip; without the rise it never crosses.
+        let graze = poly(&[0.0, 1e-18, -1.0]);
+        assert_eq!(first_crossing(&graze, 1.0, false), Some(0.0));
+        assert_eq!(
+            first_crossing(&graze.without_rise_at_zero(), 1.0, false),
+            None
+        );
+        // A nonzero start or a falling start is left alone.
+        let away = poly(&[-1e-3, 1.0]).without_rise_at_zero();
+        assert_eq!(away.eval(1.0), 1.0 - 1e-3);
+        let falling = poly(&[0.0, -1.0, 3.0]).without_rise_at_zero();
+        assert_eq!(falling.eval(1.0), 2.0);
     }
 }

@@ -218,3 +218,291 @@ fn sticking_keeps_rotor_and_brake_together() {
         assert!(sticking_torque(&AT, x).abs() <= AT.rb * AT.mu_s * loads.normal_force);
     }
 }
+
+/// Steps `integrator` to `end` at `h` under constant `loads`, collecting the switches and the
+/// state at every multiple of `sample`.
+fn run_sampled(
+    integrator: &mut Integrator,
+    loads: &Loads,
+    h: f64,
+    sample: f64,
+    end: f64,
+) -> (Vec<Switch>, Vec<State>) {
+    let per_sample = (sample / h).round() as usize;
+    let steps = (end / h).round() as usize;
+    let mut switches = Vec::new();
+    let mut samples = Vec::new();
+    for k in 1..=steps {
+        let t = (k - 1) as f64 * h;
+        integrator
+            .step(&LoadRamp::constant(*loads), h, &mut |mut s| {
+                s.offset += t;
+                switches.push(s)
+            })
+            .unwrap_or_else(|e| panic!("h = {h}, step {k}: {e}"));
+        if k.is_multiple_of(per_sample) {
+            samples.push(*integrator.state());
+        }
+    }
+    (switches, samples)
+}
+
+const STEP_SIZES: [f64; 4] = [1e-2, 1e-3, 1e-4, 1.0];
+
+#[test]
+fn zero_loads_stay_at_rest_at_every_step_size() {
+    // No force, no torque: zero torque against a zero limit holds (breakaway needs the torque to
+    // exceed the limit), and the rest state is exactly zero.
+    for force in [0.0, -0.0, -5.0] {
+        let loads = Loads {
+            normal_force: force,
+            ..Loads::default()
+        };
+        for h in STEP_SIZES {
+            let mut integrator = Integrator::at_equilibrium(&AT, &loads);
+            integrator.resolve_contact(&loads, &mut |s| panic!("{s:?}"));
+            let (switches, _) = run_sampled(&mut integrator, &loads, h, h, 2.0);
+            assert!(switches.is_empty(), "Fn = {force}, h = {h}: {switches:?}");
+            assert_eq!(integrator.contact(), Contact::Sticking);
+            assert_eq!(*integrator.state(), State::zeros(), "Fn = {force}, h = {h}");
+        }
+    }
+}
+
+#[test]
+fn releasing_the_brake_at_rest_with_zero_torques_stays_at_rest() {
+    for h in STEP_SIZES {
+        let mut loads = Loads {
+            normal_force: 1000.0,
+            ..Loads::default()
+        };
+        let mut integrator = Integrator::at_equilibrium(&AT, &loads);
+        run_sampled(&mut integrator, &loads, h, h, 1.0);
+        for force in [0.0, -0.0, -100.0] {
+            loads.normal_force = force;
+            integrator.resolve_contact(&loads, &mut |s| panic!("{s:?}"));
+            let (switches, _) = run_sampled(&mut integrator, &loads, h, h, 1.0);
+            assert!(switches.is_empty(), "h = {h}: {switches:?}");
+            assert_eq!(*integrator.state(), State::zeros());
+        }
+    }
+}
+
+#[test]
+fn a_released_driveline_coasts_down_freely() {
+    // Pads lifted, no torques, the rotor spinning: no friction whatever the contact says, so the
+    // motion is the slipping system's free response, exp(A t) x0 (matrix exponential), and the
+    // only switches are reversals at zero slip.
+    let loads = Loads {
+        normal_force: -0.0,
+        ..Loads::default()
+    };
+    let system = physics::slipping_system(&AT);
+    for h in [1e-2, 1e-3, 1e-4] {
+        let mut integrator = Integrator::at_equilibrium(&AT, &loads);
+        let mut motion = *integrator.motion();
+        motion.state[index::ROTOR_SPEED] = 0.3;
+        motion.state[index::BRAKE_SPEED] = -0.1;
+        motion.contact = Contact::Slipping(Direction::Forward);
+        let start = motion.state;
+        integrator.set_motion(motion);
+        let (switches, samples) = run_sampled(&mut integrator, &loads, h, 0.05, 1.0);
+        assert!(
+            switches
+                .iter()
+                .all(|s| matches!(s.kind, SwitchKind::Reversal(_))),
+            "h = {h}: {switches:?}"
+        );
+        for (k, x) in samples.iter().enumerate() {
+            let t = (k + 1) as f64 * 0.05;
+            let free =
+                Propagator::new(&system, t).apply(&start, &SVector::zeros(), &SVector::zeros());
+            assert!((x - free).amax() < 1e-12, "h = {h}, t = {t}: {x} vs {free}");
+        }
+    }
+}
+
+#[test]
+fn a_force_exactly_on_the_slip_line_holds_at_every_step_size() {
+    // rb mu_s Fn equals the static load to rounding: the exact law holds (breakaway needs the
+    // torque to exceed the limit), however the sticking state's rounding drifts.
+    let (_, loads) = at_rest(slip_line());
+    for h in [1e-2, 1e-3, 1e-4] {
+        let mut integrator = Integrator::at_equilibrium(&AT, &loads);
+        integrator.resolve_contact(&loads, &mut |s| panic!("{s:?}"));
+        let (switches, _) = run_sampled(&mut integrator, &loads, h, h, 2.0);
+        assert!(switches.is_empty(), "h = {h}: {switches:?}");
+        assert_eq!(integrator.contact(), Contact::Sticking);
+        assert!(integrator.holds(&loads));
+    }
+}
+
+fn equal_coefficients() -> Parameters {
+    Parameters {
+        mu_s: 0.4,
+        mu_k: 0.4,
+        ..AT
+    }
+}
+
+/// First `t` in `(0, end]` where `f` turns positive, on a grid of `n` points then bisected.
+fn first_positive(f: impl Fn(f64) -> f64, end: f64, n: usize) -> f64 {
+    let k = (1..=n)
+        .find(|&k| f(end * k as f64 / n as f64) > 0.0)
+        .expect("a crossing");
+    let (mut low, mut high) = (end * (k - 1) as f64 / n as f64, end * k as f64 / n as f64);
+    for _ in 0..60 {
+        let mid = 0.5 * (low + high);
+        if f(mid) > 0.0 { high = mid } else { low = mid }
+    }
+    high
+}
+
+#[test]
+fn equal_coefficients_are_the_plain_coulomb_law_at_every_step_size() {
+    // mu_s = mu_k = 0.4 with the default brake force (below the slip line of 1600 N): slip at
+    // once, stick, and breakaway where the shear torque reaches rb mu Fn again, where slip
+    // departs tangentially. This chattered at h = 1e-4 (t = 0.0631 s) and with Fn = 1000 N at
+    // h = 1e-3.
+    let p = equal_coefficients();
+    for force in [1081.6666666666667, 1000.0] {
+        let loads = Loads {
+            normal_force: force,
+            drive_torque: LOAD,
+            slope_torque: 0.0,
+        };
+        let runs: Vec<_> = [1e-2, 1e-3, 1e-4]
+            .into_iter()
+            .map(|h| {
+                let mut integrator = Integrator::at_equilibrium(&p, &loads);
+                let mut switches = Vec::new();
+                integrator.resolve_contact(&loads, &mut |s| switches.push(s));
+                let (more, samples) = run_sampled(&mut integrator, &loads, h, 1e-2, 1.0);
+                switches.extend(more);
+                (switches, samples)
+            })
+            .collect();
+        let (switches, samples) = &runs[0];
+        for (other, other_samples) in &runs[1..] {
+            assert_eq!(other.len(), switches.len(), "Fn = {force}");
+            for (a, b) in switches.iter().zip(other) {
+                assert_eq!(a.kind, b.kind);
+                assert!((a.offset - b.offset).abs() < 1e-12, "{a:?} vs {b:?}");
+            }
+            for (a, b) in samples.iter().zip(other_samples) {
+                assert!((a - b).amax() < 1e-9, "Fn = {force}: {a} vs {b}");
+            }
+        }
+        // The first slip and stick, independently: the slipping and sticking systems'
+        // matrix exponentials and bisection on their event functions.
+        let kinds: Vec<_> = switches.iter().map(|s| s.kind).collect();
+        assert_eq!(
+            kinds[..3],
+            [
+                SwitchKind::Breakaway(Direction::Forward),
+                SwitchKind::Stick,
+                SwitchKind::Breakaway(Direction::Forward)
+            ]
+        );
+        let start = physics::static_equilibrium(&p, LOAD, 0.0);
+        let slipping = physics::slipping_system(&p);
+        let friction = p.rb * p.mu_k * force;
+        let slip = SVector::from([LOAD, 0.0, friction]);
+        let slipped =
+            |t: f64| Propagator::new(&slipping, t).apply(&start, &slip, &SVector::zeros());
+        let stop = first_positive(|t| -slip_velocity(&slipped(t)), 0.1, 1000);
+        assert!(
+            (switches[1].offset - stop).abs() < 1e-12,
+            "{} vs {stop}",
+            switches[1].offset
+        );
+        let (y, offset) = physics::reduce_sticking(&slipped(stop));
+        let sticking = physics::sticking_system(&p);
+        let stuck = SVector::from([LOAD, 0.0, offset, force]);
+        let torque = |t: f64| {
+            let y = Propagator::new(&sticking, t).apply(&y, &stuck, &SVector::zeros());
+            sticking_torque(&p, &physics::expand_sticking(&y, offset))
+        };
+        let breakaway = stop + first_positive(|t| torque(t) - p.rb * p.mu_s * force, 0.1, 1000);
+        assert!(
+            (switches[2].offset - breakaway).abs() < 1e-9,
+            "{} vs {breakaway}",
+            switches[2].offset
+        );
+    }
+}
+
+#[test]
+fn a_settled_stick_is_propagated_to_any_horizon() {
+    // The defaults hold the static load (Eq. 8): a step of 1e4 s (1.2e7 pieces) completes in one
+    // exact jump and ends in the static equilibrium, still sticking.
+    let (mut integrator, loads) = at_rest(slip_line() + 15.0);
+    let equilibrium = physics::static_equilibrium(&AT, LOAD, 0.0);
+    assert!(1e4 / integrator.max_piece() > MAX_PIECES_PER_STEP);
+    let switches = run(&mut integrator, &LoadRamp::constant(loads), 1e4);
+    assert!(switches.is_empty(), "{switches:?}");
+    assert_eq!(integrator.contact(), Contact::Sticking);
+    assert!((integrator.state() - equilibrium).amax() < 1e-12);
+    // A stick still ringing from a small knock decays to the same equilibrium; at 1e8 s too.
+    for h in [1e4, 1e8] {
+        let mut motion = *integrator.motion();
+        motion.state[index::DRIVE_SPEED] = 1e-3;
+        integrator.set_motion(motion);
+        run(&mut integrator, &LoadRamp::constant(loads), h);
+        assert_eq!(integrator.contact(), Contact::Sticking);
+        assert!(
+            (integrator.state() - equilibrium).amax() < 1e-12,
+            "{}",
+            integrator.state()
+        );
+    }
+}
+
+#[test]
+fn a_long_step_that_could_switch_is_refused_before_it_starts() {
+    // Slipping, or sticking near the limit, or with ramping loads: nothing proves the contact
+    // holds, so the step is refused having done nothing (reached 0, motion unchanged).
+    let (mut integrator, loads) = at_rest(slip_line() - 30.0);
+    integrator.resolve_contact(&loads, &mut |_| {});
+    let before = *integrator.motion();
+    let e = integrator
+        .step(&LoadRamp::constant(loads), 1e4, &mut |_| {})
+        .unwrap_err();
+    assert!(matches!(e, SolverError::TooStiff { .. }), "{e}");
+    assert_eq!(e.reached(), 0.0);
+    assert_eq!(*integrator.motion(), before);
+    let (mut integrator, loads) = at_rest(slip_line() * (1.0 + 1e-12));
+    let ramp = LoadRamp {
+        start: loads,
+        slope: Loads {
+            normal_force: -1e-3,
+            ..Loads::default()
+        },
+    };
+    let before = *integrator.motion();
+    assert!(integrator.step(&ramp, 1e4, &mut |_| {}).is_err());
+    assert_eq!(*integrator.motion(), before);
+}
+
+#[test]
+fn a_step_that_overflows_keeps_the_last_finite_motion_and_says_when() {
+    // A drive torque near the overflow limit: the speeds leave the finite numbers within the
+    // step; the motion is left at the last finite instant, which the error reports.
+    let loads = Loads {
+        normal_force: 0.0,
+        drive_torque: 1e307,
+        slope_torque: 0.0,
+    };
+    let mut integrator = Integrator::at_equilibrium(&AT, &Loads::default());
+    integrator.resolve_contact(&loads, &mut |_| {});
+    let h = 1e6 * integrator.max_piece();
+    let e = integrator
+        .step(&LoadRamp::constant(loads), h, &mut |_| {})
+        .unwrap_err();
+    let SolverError::NonFinite { at } = e else {
+        panic!("{e}")
+    };
+    assert_eq!(e.reached(), at);
+    assert!(at > 0.0 && at < h, "{at}");
+    assert!(integrator.state().iter().all(|v| v.is_finite()));
+}
