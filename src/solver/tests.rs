@@ -2,7 +2,11 @@
 //! communication step.
 
 use super::*;
-use crate::physics::{slip_velocity, sticking_torque};
+use crate::physics::{
+    self, Contact, Direction, Loads, Parameters, STATES, State, index, slip_velocity,
+    sticking_torque,
+};
+use nalgebra::SVector;
 
 const AT: Parameters = Parameters::AUTOMATIC;
 const LOAD: f64 = 76.8;

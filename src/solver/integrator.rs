@@ -1,0 +1,465 @@
+//! The stick-slip integrator: steps, pieces and switches, and the friction law at each switch.
+
+use super::{
+    Crossing, Curvature, Dynamics, EventFunction, LoadRamp, Piece, SolverError, Switch, SwitchKind,
+    Watch,
+};
+use crate::physics::{
+    self, Contact, Direction, Loads, Parameters, SLIP_INPUTS, STATES, STICK_INPUTS, STICK_STATES,
+    State, index,
+};
+use nalgebra::{DMatrix, SMatrix, SVector};
+
+/// Internal pieces are at most this many radians of the fastest eigenvalue long.
+pub(crate) const PIECE_PHASE: f64 = 0.5;
+/// A step that switches more than this often per internal piece is chattering: its switches no
+/// longer resolve the dynamics, and the step is refused rather than looping.
+pub const MAX_SWITCHES_PER_PIECE: usize = 16;
+/// A step longer than this many internal pieces is refused, so that every step ends in bounded
+/// time (about a second at ~100 ns a piece) whatever the parameters.
+pub const MAX_PIECES_PER_STEP: f64 = 1e7;
+
+/// Everything that evolves: the state, the contact and the switch count. Small and plain, so
+/// that a step can be undone and an FMU state saved by copying it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Motion {
+    pub state: State,
+    pub contact: Contact,
+    /// Stick <-> slip switches since the start (reversals excluded).
+    pub transitions: u64,
+}
+
+/// The stick-slip integrator: the motion and both contact states' dynamics.
+#[derive(Clone, Debug)]
+pub struct Integrator {
+    pub(crate) parameters: Parameters,
+    pub(crate) motion: Motion,
+    pub(crate) slipping: Dynamics<STATES, SLIP_INPUTS>,
+    pub(crate) sticking: Dynamics<STICK_STATES, STICK_INPUTS>,
+    pub(crate) sticking_torque: EventFunction<STICK_STATES, STICK_INPUTS>,
+    /// While sticking: `T_stick` against `+-rb mu_s Fn` (rebuilt when the friction changes).
+    pub(crate) breakaway: Watch<STICK_STATES, STICK_INPUTS, 2>,
+    /// How far those can bend within a piece (see [`Curvature`]).
+    pub(crate) breakaway_bound: Option<Curvature<STICK_STATES, STICK_INPUTS, 2>>,
+    /// While slipping forward and backward: the slip velocity reaching zero.
+    pub(crate) stop: [Watch<STATES, SLIP_INPUTS, 1>; 2],
+    pub(crate) max_piece: f64,
+    /// The last step size and its division into internal pieces: `(h, pieces, piece length)`.
+    pub(crate) division: (f64, usize, f64),
+}
+
+/// The sticking event functions: stick holds while `|T_stick| <= rb mu_s Fn`, one function per
+/// sign.
+pub(crate) fn breakaway_watch(
+    torque: &EventFunction<STICK_STATES, STICK_INPUTS>,
+    parameters: &Parameters,
+) -> Watch<STICK_STATES, STICK_INPUTS, 2> {
+    // Breakaway needs the torque beyond the limit by the tolerance the friction law allows.
+    let limit = parameters.rb * parameters.mu_s * (1.0 + physics::BREAKAWAY_TOLERANCE);
+    let threshold = SVector::from([0.0, 0.0, 0.0, limit]);
+    Watch::new(
+        [
+            EventFunction {
+                c: torque.c,
+                d: torque.d - threshold,
+            },
+            EventFunction {
+                c: -torque.c,
+                d: -torque.d - threshold,
+            },
+        ],
+        Crossing::Exceeds,
+    )
+}
+
+/// The energy matrix of the sticking system's reduced state `[theta_d, theta_b, theta_t, w_d,
+/// w_rb, w_t]` about its equilibrium: `2 E = dq' K dq + w' J w` with the sticking stiffness
+/// matrix of paper Eq. 8 and the inertias, rotor and brake together.
+pub(crate) fn sticking_energy(p: &Parameters) -> SMatrix<f64, STICK_STATES, STICK_STATES> {
+    let mut q = SMatrix::<f64, STICK_STATES, STICK_STATES>::zeros();
+    let stiffness = [
+        [p.kd, -p.kd, 0.0],
+        [-p.kd, p.kd + p.kt + p.kb, -p.kt],
+        [0.0, -p.kt, p.kt],
+    ];
+    for (i, row) in stiffness.iter().enumerate() {
+        for (j, &k) in row.iter().enumerate() {
+            q[(i, j)] = k;
+        }
+    }
+    q[(3, 3)] = p.jd;
+    q[(4, 4)] = p.jr + p.jb;
+    q[(5, 5)] = p.jt;
+    q
+}
+
+/// The slipping event function: slip in direction `s` ends when `s (w_r - w_b)` reaches zero
+/// from above.
+pub(crate) fn stop_watch(direction: Direction) -> Watch<STATES, SLIP_INPUTS, 1> {
+    let s = direction.sign();
+    let mut c = SVector::<f64, STATES>::zeros();
+    c[index::ROTOR_SPEED] = -s;
+    c[index::BRAKE_SPEED] = s;
+    Watch::new(
+        [EventFunction {
+            c,
+            d: SVector::zeros(),
+        }],
+        Crossing::Reaches,
+    )
+}
+
+pub(crate) fn direction_index(direction: Direction) -> usize {
+    match direction {
+        Direction::Forward => 0,
+        Direction::Backward => 1,
+    }
+}
+
+impl Integrator {
+    /// At rest and sticking in the static equilibrium under `loads` (paper Eq. 8).
+    /// The inertias, stiffnesses and dampings are fixed from here on; friction coefficients and
+    /// brake radius are taken from the parameters passed to each step.
+    pub fn at_equilibrium(parameters: &Parameters, loads: &Loads) -> Self {
+        let (c, d) = physics::sticking_torque_functional(parameters);
+        let sticking_torque = EventFunction { c, d };
+        let sticking = physics::sticking_system(parameters);
+        let breakaway = breakaway_watch(&sticking_torque, parameters);
+        // The threshold does not bend the event functions: one bound serves every rb mu_s.
+        let breakaway_bound =
+            Curvature::new(&sticking, sticking_energy(parameters), &breakaway.events);
+        Integrator {
+            parameters: *parameters,
+            motion: Motion {
+                state: physics::static_equilibrium(
+                    parameters,
+                    loads.drive_torque,
+                    loads.slope_torque,
+                ),
+                contact: Contact::Sticking,
+                transitions: 0,
+            },
+            slipping: Dynamics::new(physics::slipping_system(parameters)),
+            sticking: Dynamics::new(sticking),
+            sticking_torque,
+            breakaway,
+            breakaway_bound,
+            stop: [
+                stop_watch(Direction::Forward),
+                stop_watch(Direction::Backward),
+            ],
+            max_piece: PIECE_PHASE / physics::spectral_radius(parameters),
+            division: (f64::NAN, 0, 0.0),
+        }
+    }
+
+    pub fn state(&self) -> &State {
+        &self.motion.state
+    }
+
+    pub fn contact(&self) -> Contact {
+        self.motion.contact
+    }
+
+    /// Stick <-> slip switches since the start (reversals excluded).
+    pub fn transitions(&self) -> u64 {
+        self.motion.transitions
+    }
+
+    pub fn motion(&self) -> &Motion {
+        &self.motion
+    }
+
+    /// Puts back a motion taken from [`Integrator::motion`] (undoing a step, restoring a state).
+    pub fn set_motion(&mut self, motion: Motion) {
+        self.motion = motion;
+    }
+
+    /// The friction-law parameters currently in force.
+    pub fn parameters(&self) -> &Parameters {
+        &self.parameters
+    }
+
+    /// The longest internal piece (s).
+    pub fn max_piece(&self) -> f64 {
+        self.max_piece
+    }
+
+    /// Tunable parameters (friction coefficients, brake radius) for the steps that follow.
+    pub fn set_friction(&mut self, parameters: &Parameters) {
+        let old = self.parameters;
+        self.parameters.rb = parameters.rb;
+        self.parameters.mu_s = parameters.mu_s;
+        self.parameters.mu_k = parameters.mu_k;
+        // Importers set inputs before every step, and the parameters come along unchanged.
+        if (parameters.rb, parameters.mu_s) != (old.rb, old.mu_s) {
+            self.breakaway = breakaway_watch(&self.sticking_torque, &self.parameters);
+        }
+    }
+
+    pub(crate) fn breakaway_torque(&self, normal_force: f64) -> f64 {
+        self.parameters.rb * self.parameters.mu_s * physics::effective_normal_force(normal_force)
+    }
+
+    /// Resolves a stick that cannot hold under `loads` right now (the start of a run whose brake
+    /// is below the slip line): the switch happens at this instant.
+    pub fn resolve_contact(&mut self, loads: &Loads, on_switch: &mut dyn FnMut(Switch)) {
+        if self.motion.contact == Contact::Sticking {
+            let torque = physics::sticking_torque(&self.parameters, &self.motion.state);
+            let breakaway_torque = self.breakaway_torque(loads.normal_force);
+            if let Contact::Slipping(direction) =
+                physics::zero_slip_contact(torque, breakaway_torque)
+            {
+                self.motion.contact = Contact::Slipping(direction);
+                self.motion.transitions = self.motion.transitions.saturating_add(1);
+                on_switch(Switch {
+                    offset: 0.0,
+                    kind: SwitchKind::Breakaway(direction),
+                    torque,
+                    breakaway_torque,
+                });
+            }
+        }
+    }
+
+    /// Advances the state by `h` under `loads`, switching at the exact instants the friction law
+    /// requires, however many there are.
+    pub fn step(
+        &mut self,
+        loads: &LoadRamp,
+        h: f64,
+        on_switch: &mut dyn FnMut(Switch),
+    ) -> Result<(), SolverError> {
+        if self.division.0 != h {
+            let pieces = (h / self.max_piece).ceil().max(1.0);
+            if pieces.is_nan() || pieces > MAX_PIECES_PER_STEP {
+                return match self.settled(loads, h) {
+                    Some(state) => {
+                        self.motion.state = state;
+                        Ok(())
+                    }
+                    None => Err(SolverError::TooStiff { pieces }),
+                };
+            }
+            self.division = (h, pieces as usize, h / pieces);
+        }
+        let (_, pieces, piece) = self.division;
+        let kink = loads.lift_off(h);
+        let switch_limit = MAX_SWITCHES_PER_PIECE * (pieces + 1);
+        let mut switches = 0;
+        let mut tau = 0.0;
+        // Where the motion was last finite.
+        let mut reached = 0.0;
+        for i in 0..pieces {
+            let piece_end = if i + 1 == pieces {
+                h
+            } else {
+                (i + 1) as f64 * piece
+            };
+            let mut whole = kink.is_none_or(|k| k <= tau || k >= piece_end);
+            while tau < piece_end {
+                let target = match kink {
+                    Some(k) if k > tau && k < piece_end => k,
+                    _ => piece_end,
+                };
+                let length = if whole { piece } else { target - tau };
+                let last_finite = self.motion;
+                match self.advance_piece(loads, tau, length, whole) {
+                    None => tau = target,
+                    Some(offset) => {
+                        tau += offset;
+                        whole = false;
+                        self.switch(loads, tau, on_switch);
+                        switches += 1;
+                        if switches > switch_limit {
+                            return Err(SolverError::Chattering { switches, at: tau });
+                        }
+                    }
+                }
+                if !self.motion.state.iter().all(|v| v.is_finite()) {
+                    self.motion = last_finite;
+                    return Err(SolverError::NonFinite { at: reached });
+                }
+                reached = tau;
+            }
+        }
+        Ok(())
+    }
+
+    /// The state `h` later of a stick that provably holds for good under loads constant over the
+    /// step, or `None`. The energy about the equilibrium never grows (see [`Curvature`]), so
+    /// each breakaway event function stays within `|c_m|_* |z|_Q` of its value at rest; if that
+    /// keeps it below zero by far more than rounding, nothing can switch at any horizon and the
+    /// linear sticking motion `x_eq + exp(A h) (x - x_eq)` is the answer: a settled stick needs
+    /// no pieces, however long the step.
+    pub(crate) fn settled(&self, loads: &LoadRamp, h: f64) -> Option<State> {
+        if self.motion.contact != Contact::Sticking || loads.slope != Loads::default() {
+            return None;
+        }
+        let bound = self.breakaway_bound.as_ref()?;
+        let (y, offset) = physics::reduce_sticking(&self.motion.state);
+        let now = loads.start;
+        let force = physics::effective_normal_force(now.normal_force);
+        let v = SVector::from([now.drive_torque, now.slope_torque, offset, force]);
+        let y_eq = bound.equilibrium * v;
+        let z = y - y_eq;
+        let energy = z.dot(&(bound.energy * z)).max(0.0).sqrt();
+        let holds = self
+            .breakaway
+            .events
+            .iter()
+            .zip(&bound.reach)
+            .all(|(f, reach)| {
+                let at_rest = f.c.dot(&y_eq) + f.d.dot(&v);
+                let size = f.c.abs().dot(&y_eq.abs()) + f.d.abs().dot(&v.abs());
+                at_rest + reach * energy < -1e-9 * size
+            });
+        if !holds {
+            return None;
+        }
+        let a = &self.sticking.system.a;
+        let scaled = DMatrix::from_column_slice(STICK_STATES, STICK_STATES, a.as_slice()) * h;
+        // A finite exponent keeps the exponential's squarings bounded (at most ~1100).
+        if !scaled.iter().all(|v| v.is_finite()) {
+            return None;
+        }
+        let phi = scaled.exp();
+        let phi = SMatrix::<f64, STICK_STATES, STICK_STATES>::from_column_slice(phi.as_slice());
+        let x = physics::expand_sticking(&(y_eq + phi * z), offset);
+        x.iter().all(|v| v.is_finite()).then_some(x)
+    }
+
+    /// Advances from `tau` by `length` in the current contact; returns the offset of a switch.
+    pub(crate) fn advance_piece(
+        &mut self,
+        loads: &LoadRamp,
+        tau: f64,
+        length: f64,
+        whole: bool,
+    ) -> Option<f64> {
+        let now = loads.at(tau);
+        let rate = loads.slope;
+        let (force, force_rate) = loads.friction_force(tau, length);
+        match self.motion.contact {
+            Contact::Slipping(direction) => {
+                let s = direction.sign();
+                let kinetic = s * self.parameters.rb * self.parameters.mu_k;
+                let v0 = SVector::from([now.drive_torque, now.slope_torque, kinetic * force]);
+                let v1 =
+                    SVector::from([rate.drive_torque, rate.slope_torque, kinetic * force_rate]);
+                let stop = &self.stop[direction_index(direction)];
+                match self
+                    .slipping
+                    .advance(&self.motion.state, &v0, &v1, length, whole, stop, None)
+                {
+                    Piece::Complete(x) => {
+                        self.motion.state = x;
+                        None
+                    }
+                    Piece::Crossed { offset, state } => {
+                        self.motion.state = state;
+                        Some(offset)
+                    }
+                }
+            }
+            Contact::Sticking => {
+                let (y, offset_angle) = physics::reduce_sticking(&self.motion.state);
+                let v0 = SVector::from([now.drive_torque, now.slope_torque, offset_angle, force]);
+                let v1 = SVector::from([rate.drive_torque, rate.slope_torque, 0.0, force_rate]);
+                match self.sticking.advance(
+                    &y,
+                    &v0,
+                    &v1,
+                    length,
+                    whole,
+                    &self.breakaway,
+                    self.breakaway_bound.as_ref(),
+                ) {
+                    Piece::Complete(y) => {
+                        self.motion.state = physics::expand_sticking(&y, offset_angle);
+                        None
+                    }
+                    Piece::Crossed { offset, state } => {
+                        self.motion.state = physics::expand_sticking(&state, offset_angle);
+                        Some(offset)
+                    }
+                }
+            }
+        }
+    }
+
+    /// Applies the friction law at a located crossing `tau` into the step.
+    pub(crate) fn switch(&mut self, loads: &LoadRamp, tau: f64, on_switch: &mut dyn FnMut(Switch)) {
+        let breakaway_torque = self.breakaway_torque(loads.at(tau).normal_force);
+        let (kind, torque) = match self.motion.contact {
+            Contact::Sticking => {
+                let torque = physics::sticking_torque(&self.parameters, &self.motion.state);
+                let direction = Direction::of(torque);
+                self.motion.contact = Contact::Slipping(direction);
+                self.motion.transitions = self.motion.transitions.saturating_add(1);
+                (SwitchKind::Breakaway(direction), torque)
+            }
+            Contact::Slipping(_) => {
+                // Zero slip: rotor and pad share one speed (momentum-conserving merge of the
+                // last rounding differences), then the friction law decides.
+                let (jr, jb) = (self.parameters.jr, self.parameters.jb);
+                let common = (jr * self.motion.state[index::ROTOR_SPEED]
+                    + jb * self.motion.state[index::BRAKE_SPEED])
+                    / (jr + jb);
+                self.motion.state[index::ROTOR_SPEED] = common;
+                self.motion.state[index::BRAKE_SPEED] = common;
+                let torque = physics::sticking_torque(&self.parameters, &self.motion.state);
+                match physics::zero_slip_contact(torque, breakaway_torque) {
+                    Contact::Sticking => {
+                        self.motion.contact = Contact::Sticking;
+                        self.motion.transitions = self.motion.transitions.saturating_add(1);
+                        (SwitchKind::Stick, torque)
+                    }
+                    Contact::Slipping(direction) => {
+                        self.motion.contact = Contact::Slipping(direction);
+                        (SwitchKind::Reversal(direction), torque)
+                    }
+                }
+            }
+        };
+        on_switch(Switch {
+            offset: tau,
+            kind,
+            torque,
+            breakaway_torque,
+        });
+    }
+
+    /// Angular accelerations `[drive, rotor, brake, tire]` and the friction torque at the pad
+    /// under `loads`, in the current contact.
+    pub fn accelerations_and_friction(&self, loads: &Loads) -> ([f64; 4], f64) {
+        let p = &self.parameters;
+        match self.motion.contact {
+            Contact::Slipping(direction) => {
+                let friction = direction.sign()
+                    * p.rb
+                    * p.mu_k
+                    * physics::effective_normal_force(loads.normal_force);
+                (
+                    physics::slipping_accelerations(
+                        p,
+                        &self.motion.state,
+                        loads.drive_torque,
+                        loads.slope_torque,
+                        friction,
+                    ),
+                    friction,
+                )
+            }
+            Contact::Sticking => (
+                physics::sticking_accelerations(
+                    p,
+                    &self.motion.state,
+                    loads.drive_torque,
+                    loads.slope_torque,
+                ),
+                physics::sticking_torque(p, &self.motion.state),
+            ),
+        }
+    }
+}
