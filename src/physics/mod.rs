@@ -189,8 +189,9 @@ impl Parameters {
     }
 }
 
-/// The largest magnitude a coefficient of the equations may have (1/s^2, 1/s, 1/(kg.m2)):
-/// far beyond any vehicle, far enough below overflow that products of two stay finite.
+/// The bound, exclusive, on the magnitude of every coefficient of the equations (1/s^2, 1/s,
+/// 1/(kg.m2)): far beyond any vehicle, far enough below overflow that products of two stay
+/// finite.
 pub const MAX_COEFFICIENT: f64 = 1e100;
 
 /// A parameter outside physics.

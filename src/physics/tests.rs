@@ -207,3 +207,17 @@ fn the_bounded_eigenvalues_are_the_unbounded_ones_where_both_converge() {
         assert_eq!(bounded, unbounded);
     }
 }
+
+#[test]
+fn a_coefficient_at_the_bound_is_refused_naming_its_inertia() {
+    // kd / Jd = 1e100 exactly: the bound is exclusive, so the drive's row is refused (the
+    // rotor's, kd / Jr = 1.5e100, would be next).
+    let p = Parameters {
+        kd: MAX_COEFFICIENT,
+        jd: 1.0,
+        ..Parameters::AUTOMATIC
+    };
+    let e = p.validate().unwrap_err();
+    assert_eq!((e.name, e.value), ("Jd", 1.0));
+    assert!(e.rule.contains("overflow"), "{e}");
+}
