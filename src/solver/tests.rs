@@ -59,18 +59,23 @@ fn stick_to_slip_at_the_start_of_a_step_when_the_force_drops_below_the_slip_line
     assert!((switches[0].torque - LOAD).abs() < 1e-9);
 }
 
-#[test]
-fn stick_to_slip_inside_a_step_at_the_instant_a_ramped_force_crosses_the_slip_line() {
-    // At rest the shear torque stays 76.8 N.m, so the breakaway is where rb mu_s Fn(t) = 76.8:
-    // with Fn = slip_line + 5 - 1000 t that is t = 5 ms exactly.
-    let (mut integrator, loads) = at_rest(slip_line() + 5.0);
-    let ramp = LoadRamp {
+/// `loads` with the brake force falling at 1000 N/s over the step.
+fn force_falling_at_1000_n_per_s(loads: Loads) -> LoadRamp {
+    LoadRamp {
         start: loads,
         slope: Loads {
             normal_force: -1000.0,
             ..Loads::default()
         },
-    };
+    }
+}
+
+#[test]
+fn stick_to_slip_inside_a_step_at_the_instant_a_ramped_force_crosses_the_slip_line() {
+    // At rest the shear torque stays 76.8 N.m, so the breakaway is where rb mu_s Fn(t) = 76.8:
+    // with Fn = slip_line + 5 - 1000 t that is t = 5 ms exactly.
+    let (mut integrator, loads) = at_rest(slip_line() + 5.0);
+    let ramp = force_falling_at_1000_n_per_s(loads);
     let switches = run(&mut integrator, &ramp, 0.01);
     let first = switches[0];
     assert_eq!(first.kind, SwitchKind::Breakaway(Direction::Forward));
@@ -509,4 +514,36 @@ fn a_step_that_overflows_keeps_the_last_finite_motion_and_says_when() {
     assert_eq!(e.reached(), at);
     assert!(at > 0.0 && at < h, "{at}");
     assert!(integrator.state().iter().all(|v| v.is_finite()));
+}
+
+#[test]
+fn holds_says_whether_the_stick_carries_its_torque() {
+    // At rest the stick carries the static load (76.8 N.m, Eq. 8): it holds on the slip line,
+    // not 0.1 % below it; a slipping contact is consistent with any load.
+    let (integrator, loads) = at_rest(slip_line());
+    assert!(integrator.holds(&loads));
+    let below = Loads {
+        normal_force: slip_line() * 0.999,
+        ..loads
+    };
+    assert!(!integrator.holds(&below));
+    let mut slipping = integrator.clone();
+    slipping.resolve_contact(&below, &mut |_| {});
+    assert_eq!(slipping.contact(), Contact::Slipping(Direction::Forward));
+    assert!(slipping.holds(&below));
+}
+
+#[test]
+fn a_backward_load_breaks_away_backward_where_the_ramped_force_crosses_its_slip_line() {
+    // -76.8 N.m at rest with Fn = slip line + 5 - 1000 t: breakaway backward at t = 5 ms.
+    let loads = Loads {
+        normal_force: slip_line() + 5.0,
+        drive_torque: -LOAD,
+        slope_torque: 0.0,
+    };
+    let mut integrator = Integrator::at_equilibrium(&AT, &loads);
+    let ramp = force_falling_at_1000_n_per_s(loads);
+    let switches = run(&mut integrator, &ramp, 0.01);
+    assert_eq!(switches[0].kind, SwitchKind::Breakaway(Direction::Backward));
+    assert!((switches[0].offset - 5e-3).abs() < 1e-12, "{switches:?}");
 }
