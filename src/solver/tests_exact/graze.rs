@@ -4,12 +4,20 @@
 //! margins, which must not switch. This is the case the screening of pieces exists for.
 
 use super::reference::{Exact, Linear, assert_close, bisect, integrator_at};
-use crate::physics::{Contact, Direction, Loads, Parameters, State, static_equilibrium};
+use crate::physics::{
+    BREAKAWAY_TOLERANCE, Contact, Direction, Loads, Parameters, State, static_equilibrium,
+};
 use crate::solver::{Integrator, LoadRamp, Switch, SwitchKind};
 
 const AT: Parameters = Parameters::AUTOMATIC;
 const H: f64 = 0.01;
 const DURATIONS: [f64; 2] = [1e-6, 5e-8];
+
+/// The normal force whose breakaway threshold is `limit`: the switching rule breaks a stick
+/// once the shear torque exceeds rb mu_s Fn (1 + BREAKAWAY_TOLERANCE) (docs/model.md).
+fn force_for_threshold(limit: f64) -> f64 {
+    limit / (AT.rb * AT.mu_s * (1.0 + BREAKAWAY_TOLERANCE))
+}
 
 fn step(integrator: &mut Integrator, loads: &Loads) -> Vec<Switch> {
     let mut switches = Vec::new();
@@ -56,7 +64,7 @@ fn a_breakaway_limit_just_under_a_peak_of_the_sticking_torque_breaks_at_its_entr
             );
             assert!(exact.below(&torque, limit, 0.0, peak - duration, 400));
             let loads = Loads {
-                normal_force: limit / (AT.rb * AT.mu_s),
+                normal_force: force_for_threshold(limit),
                 drive_torque: s * 76.8,
                 slope_torque: 0.0,
             };
@@ -90,7 +98,7 @@ fn a_breakaway_limit_just_over_a_peak_of_the_sticking_torque_holds() {
             let limit = top + -bend * (0.5 * duration).powi(2) / 2.0;
             assert!(exact.below(&torque, limit, 0.0, H, 400));
             let loads = Loads {
-                normal_force: limit / (AT.rb * AT.mu_s),
+                normal_force: force_for_threshold(limit),
                 drive_torque: s * 76.8,
                 slope_torque: 0.0,
             };

@@ -3,7 +3,9 @@
 //! through zero inside a step (the pads lifting and coming back: a kink of the friction law).
 
 use super::reference::{Exact, Linear, assert_close, integrator_at};
-use crate::physics::{Contact, Direction, Loads, Parameters, State, static_equilibrium};
+use crate::physics::{
+    BREAKAWAY_TOLERANCE, Contact, Direction, Loads, Parameters, State, static_equilibrium,
+};
 use crate::solver::{Integrator, LoadRamp, Switch, SwitchKind};
 
 const AT: Parameters = Parameters::AUTOMATIC;
@@ -70,7 +72,8 @@ fn a_stick_breaks_where_the_ramped_torques_lift_the_shear_torque_over_the_limit(
     let exact = Exact::sticking(&AT, &x0, RAMPED_DRIVE, RAMPED_SLOPE);
     let torque = exact.sticking_torque(&AT);
     let entry = exact
-        .first_reaching(&torque, limit, 0.0, H)
+        // The switching rule's threshold: rb mu_s Fn (1 + BREAKAWAY_TOLERANCE).
+        .first_reaching(&torque, limit * (1.0 + BREAKAWAY_TOLERANCE), 0.0, H)
         .expect("it breaks in the step");
     let switches = ramped(&mut integrator, &ramp);
     let first = switches[0];
