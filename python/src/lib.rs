@@ -1,0 +1,143 @@
+//! `brakegroan._native`: the Python face of the native runner. Python hands over a whole batch
+//! of runs in one call; the runs go without the GIL, and each comes back as a small dict (its
+//! switches and peak slip velocity, or a recorded trace as bytes of f64).
+#![forbid(unsafe_code)]
+
+use groan_runner::{Case, Kind, Output, Probe, Record, Signal};
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict};
+use std::path::Path;
+use std::sync::Mutex;
+
+/// (value reference, "Real" | "Integer" | "Boolean")
+type OutputSpec = (u32, String);
+/// (value reference, "constant" | "tanh" | "samples", values)
+type InputSpec = (u32, String, Vec<f64>);
+/// (start values, inputs, start time, step, steps)
+type CaseSpec = (Vec<(u32, f64)>, Vec<InputSpec>, f64, f64, usize);
+
+fn output((vr, kind): &OutputSpec) -> PyResult<Output> {
+    let kind = match kind.as_str() {
+        "Real" => Kind::Real,
+        "Integer" => Kind::Integer,
+        "Boolean" => Kind::Boolean,
+        other => {
+            return Err(PyValueError::new_err(format!(
+                "unknown output type {other:?}"
+            )));
+        }
+    };
+    Ok(Output { vr: *vr, kind })
+}
+
+fn signal(kind: &str, values: &[f64]) -> PyResult<Signal> {
+    match (kind, values) {
+        ("constant", [v]) => Ok(Signal::Constant(*v)),
+        ("tanh", [offset, amplitude, tau, t0]) => Ok(Signal::Tanh {
+            offset: *offset,
+            amplitude: *amplitude,
+            tau: *tau,
+            t0: *t0,
+        }),
+        ("samples", v) if !v.is_empty() => Ok(Signal::Samples(v.to_vec())),
+        _ => Err(PyValueError::new_err(format!(
+            "bad input signal {kind:?} with {} values",
+            values.len()
+        ))),
+    }
+}
+
+fn case((start_values, inputs, start_time, step, steps): CaseSpec) -> PyResult<Case> {
+    Ok(Case {
+        start_values,
+        inputs: inputs
+            .iter()
+            .map(|(vr, kind, values)| Ok((*vr, signal(kind, values)?)))
+            .collect::<PyResult<_>>()?,
+        start_time,
+        step,
+        steps,
+    })
+}
+
+/// One FMU binary loaded in this process, with one reusable instance.
+#[pyclass]
+struct Runner {
+    inner: Mutex<groan_runner::Runner>,
+}
+
+#[pymethods]
+impl Runner {
+    /// Runner(library_path, guid, resource_uri)
+    #[new]
+    fn new(library: &str, guid: &str, resource_uri: &str) -> PyResult<Self> {
+        let inner = groan_runner::Runner::new(Path::new(library), guid, resource_uri)
+            .map_err(PyRuntimeError::new_err)?;
+        Ok(Runner {
+            inner: Mutex::new(inner),
+        })
+    }
+
+    /// For each case, None if the FMU accepts its start values through initialization, else
+    /// its refusal.
+    fn check(&self, py: Python<'_>, cases: Vec<CaseSpec>) -> PyResult<Vec<Option<String>>> {
+        let cases = cases.into_iter().map(case).collect::<PyResult<Vec<_>>>()?;
+        Ok(py.detach(|| {
+            let mut runner = self.inner.lock().unwrap_or_else(|e| e.into_inner());
+            cases.iter().map(|c| runner.check(c)).collect()
+        }))
+    }
+
+    /// Runs the cases one after the other; `probe` = (slip velocity, sticking, switch counter
+    /// or None), `record` = outputs to record at every communication point. Returns one dict
+    /// per case.
+    #[pyo3(signature = (cases, probe, record=Vec::new()))]
+    fn run<'py>(
+        &self,
+        py: Python<'py>,
+        cases: Vec<CaseSpec>,
+        probe: (OutputSpec, OutputSpec, Option<OutputSpec>),
+        record: Vec<OutputSpec>,
+    ) -> PyResult<Vec<Bound<'py, PyDict>>> {
+        let cases = cases.into_iter().map(case).collect::<PyResult<Vec<_>>>()?;
+        let probe = Probe {
+            slip_velocity: output(&probe.0)?,
+            sticking: output(&probe.1)?,
+            transitions: probe.2.as_ref().map(output).transpose()?,
+        };
+        let record = Record {
+            outputs: record.iter().map(output).collect::<PyResult<_>>()?,
+        };
+        let outcomes: Vec<_> = py.detach(|| {
+            let mut runner = self.inner.lock().unwrap_or_else(|e| e.into_inner());
+            cases
+                .iter()
+                .map(|c| runner.run(c, &probe, &record))
+                .collect()
+        });
+        outcomes
+            .into_iter()
+            .map(|o| {
+                let d = PyDict::new(py);
+                d.set_item("initially_sticking", o.initially_sticking)?;
+                let (times, states): (Vec<f64>, Vec<bool>) = o.switches.into_iter().unzip();
+                d.set_item("switch_times", times)?;
+                d.set_item("switch_to_sticking", states)?;
+                d.set_item("max_abs_slip_velocity", o.max_abs_slip_velocity)?;
+                d.set_item("transitions", o.transitions)?;
+                d.set_item("steps_done", o.steps_done)?;
+                d.set_item("wall", o.wall)?;
+                d.set_item("error", o.error)?;
+                let bytes: Vec<u8> = o.trace.iter().flat_map(|v| v.to_ne_bytes()).collect();
+                d.set_item("trace", PyBytes::new(py, &bytes))?;
+                Ok(d)
+            })
+            .collect()
+    }
+}
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Runner>()
+}

@@ -1,0 +1,339 @@
+//! Runs an FMI 2.0 Co-Simulation FMU many times in one process: the library is loaded once,
+//! one instance is reused between runs (`fmi2Reset`), inputs are set by value reference every
+//! communication step from a [`Signal`], and each run is reduced while it steps to what a groan
+//! map needs: the stick/slip switches seen at the communication points and the peak slip
+//! velocity. A run can also record chosen outputs at every point ([`Record`]).
+//!
+//! Nothing here is specific to one model: the caller resolves names to value references.
+#![forbid(unsafe_code)]
+
+use fmi_import::{Instance, Library};
+use std::path::Path;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// An input's value at the communication point `t`, held over the step that starts there.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Signal {
+    Constant(f64),
+    /// `offset - amplitude * tanh((t - t0) / tau)`: a smooth release (or apply, amplitude < 0).
+    Tanh {
+        offset: f64,
+        amplitude: f64,
+        tau: f64,
+        t0: f64,
+    },
+    /// One value per communication point, the last one held after the table ends.
+    Samples(Vec<f64>),
+}
+
+impl Signal {
+    /// The value at communication point `k` (time `t`).
+    pub fn at(&self, k: usize, t: f64) -> f64 {
+        match self {
+            Signal::Constant(v) => *v,
+            Signal::Tanh {
+                offset,
+                amplitude,
+                tau,
+                t0,
+            } => offset - amplitude * ((t - t0) / tau).tanh(),
+            Signal::Samples(v) => v.get(k).or(v.last()).copied().unwrap_or(f64::NAN),
+        }
+    }
+}
+
+/// The type of an output variable, which decides the fmi2Get call.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kind {
+    Real,
+    Integer,
+    Boolean,
+}
+
+/// An output by value reference and type.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Output {
+    pub vr: u32,
+    pub kind: Kind,
+}
+
+/// One run: start values, inputs and the time grid `start + k * step`, k = 0..=steps.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Case {
+    /// Real start values (parameters, and inputs' initial values) set before initialization.
+    pub start_values: Vec<(u32, f64)>,
+    /// Real inputs, set at every communication point (constant ones once, before initialization).
+    pub inputs: Vec<(u32, Signal)>,
+    pub start_time: f64,
+    pub step: f64,
+    pub steps: usize,
+}
+
+/// What is observed of every run: the slip velocity (Real), the contact state (sticking:
+/// Boolean, or an Integer/Real read as `!= 0`) and optionally a switch counter read at the end.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Probe {
+    pub slip_velocity: Output,
+    pub sticking: Output,
+    pub transitions: Option<Output>,
+}
+
+/// Outputs to record at every communication point (`brakegroan run`), in this order.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Record {
+    pub outputs: Vec<Output>,
+}
+
+/// What a run gives back.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Outcome {
+    /// The contact state at the start time, after initialization.
+    pub initially_sticking: bool,
+    /// Each change of the contact state: the communication point that starts the step in
+    /// which it happened, and the new state (true: slip -> stick).
+    pub switches: Vec<(f64, bool)>,
+    pub max_abs_slip_velocity: f64,
+    /// The FMU's switch counter at the end, if the probe has one.
+    pub transitions: Option<i64>,
+    /// Communication steps completed.
+    pub steps_done: usize,
+    /// Seconds: instantiate or reset, initialization and stepping.
+    pub wall: f64,
+    /// Why the run failed (then the other fields hold what happened before).
+    pub error: Option<String>,
+    /// Row-major `(steps_done + 1) x outputs`, when recording.
+    pub trace: Vec<f64>,
+}
+
+/// A loaded FMU and a reusable instance.
+pub struct Runner {
+    library: Arc<Library>,
+    guid: String,
+    resource_uri: String,
+    instance: Option<Instance>,
+    /// The instance has run since its last reset.
+    used: bool,
+}
+
+fn text(e: fmi_import::Error) -> String {
+    e.to_string()
+}
+
+impl Runner {
+    /// Loads the FMU's shared library (`binaries/<platform>/<model>.so`).
+    pub fn new(library: &Path, guid: &str, resource_uri: &str) -> Result<Runner, String> {
+        Ok(Runner {
+            library: Library::load(library).map_err(text)?,
+            guid: guid.to_owned(),
+            resource_uri: resource_uri.to_owned(),
+            instance: None,
+            used: false,
+        })
+    }
+
+    /// An instance in the instantiated state: the kept one after `fmi2Reset`, or a new one when
+    /// there is none or the reset fails (an instance left in error may refuse it).
+    fn fresh(&mut self) -> Result<&mut Instance, String> {
+        if self.used {
+            self.used = false;
+            if let Some(instance) = self.instance.as_mut()
+                && instance.reset().is_err()
+            {
+                self.instance = None;
+            }
+        }
+        if self.instance.is_none() {
+            self.instance = Some(
+                Instance::new(
+                    &self.library,
+                    "groan-runner",
+                    &self.guid,
+                    &self.resource_uri,
+                    false,
+                )
+                .map_err(text)?,
+            );
+        }
+        self.used = true;
+        Ok(self.instance.as_mut().expect("just made"))
+    }
+
+    /// Sets the start values and constant inputs, and initializes (up to exit from
+    /// initialization mode). Separate so that a sweep can ask the FMU whether it accepts
+    /// values before running anything.
+    fn initialize(&mut self, case: &Case) -> Result<&mut Instance, String> {
+        let instance = self.fresh()?;
+        let (mut vrs, mut values): (Vec<u32>, Vec<f64>) = case.start_values.iter().copied().unzip();
+        for (vr, signal) in &case.inputs {
+            vrs.push(*vr);
+            values.push(signal.at(0, case.start_time));
+        }
+        instance.set_real(&vrs, &values).map_err(text)?;
+        let stop = case.start_time + case.step * case.steps as f64;
+        instance
+            .setup_experiment(None, case.start_time, Some(stop))
+            .map_err(text)?;
+        instance.enter_initialization_mode().map_err(text)?;
+        instance.exit_initialization_mode().map_err(text)?;
+        Ok(instance)
+    }
+
+    /// Whether the FMU accepts the case's start values: `None`, or the FMU's refusal.
+    pub fn check(&mut self, case: &Case) -> Option<String> {
+        self.initialize(case).err()
+    }
+
+    /// Runs one case, observing `probe` and recording `record`. Never panics on FMU errors:
+    /// they end the run and are returned in [`Outcome::error`].
+    pub fn run(&mut self, case: &Case, probe: &Probe, record: &Record) -> Outcome {
+        let start = Instant::now();
+        let mut outcome = Outcome::default();
+        if let Err(e) = self.step_through(case, probe, record, &mut outcome) {
+            outcome.error = Some(e);
+        }
+        outcome.wall = start.elapsed().as_secs_f64();
+        outcome
+    }
+
+    fn step_through(
+        &mut self,
+        case: &Case,
+        probe: &Probe,
+        record: &Record,
+        out: &mut Outcome,
+    ) -> Result<(), String> {
+        if !(case.step.is_finite() && case.step > 0.0) {
+            return Err(format!("communication step {} is not positive", case.step));
+        }
+        let (varying_vrs, varying): (Vec<u32>, Vec<&Signal>) = case
+            .inputs
+            .iter()
+            .filter(|(_, s)| !matches!(s, Signal::Constant(_)))
+            .map(|(vr, s)| (*vr, s))
+            .unzip();
+        let mut values = vec![0.0; varying.len()];
+        let instance = self.initialize(case)?;
+        let mut reader = Reader::new(probe, record);
+        let mut sticking = reader.sample(instance, &mut out.trace)?;
+        out.initially_sticking = sticking;
+        out.max_abs_slip_velocity = reader.slip.abs();
+        for k in 0..case.steps {
+            let t = case.start_time + k as f64 * case.step;
+            if !varying.is_empty() {
+                for (value, signal) in values.iter_mut().zip(&varying) {
+                    *value = signal.at(k, t);
+                }
+                instance.set_real(&varying_vrs, &values).map_err(text)?;
+            }
+            instance
+                .do_step(t, case.step, true)
+                .map_err(|e| format!("at t = {t}: {e}"))?;
+            let now = reader.sample(instance, &mut out.trace)?;
+            out.steps_done = k + 1;
+            out.max_abs_slip_velocity = out.max_abs_slip_velocity.max(reader.slip.abs());
+            if now != sticking {
+                out.switches.push((t, now));
+                sticking = now;
+            }
+        }
+        if let Some(counter) = probe.transitions {
+            out.transitions = Some(reader.integer(instance, counter)?);
+        }
+        instance.terminate().map_err(text)?;
+        Ok(())
+    }
+}
+
+/// Reads the probe (and the recorded outputs) at a communication point.
+struct Reader<'a> {
+    probe: &'a Probe,
+    record: &'a Record,
+    slip: f64,
+    real: [f64; 1],
+    int: [i32; 1],
+}
+
+impl<'a> Reader<'a> {
+    fn new(probe: &'a Probe, record: &'a Record) -> Self {
+        Reader {
+            probe,
+            record,
+            slip: 0.0,
+            real: [0.0],
+            int: [0],
+        }
+    }
+
+    /// One output as f64 (Booleans 0/1).
+    fn value(&mut self, instance: &mut Instance, output: Output) -> Result<f64, String> {
+        let vr = [output.vr];
+        match output.kind {
+            Kind::Real => {
+                instance.get_real(&vr, &mut self.real).map_err(text)?;
+                Ok(self.real[0])
+            }
+            Kind::Integer => {
+                instance.get_integer(&vr, &mut self.int).map_err(text)?;
+                Ok(f64::from(self.int[0]))
+            }
+            Kind::Boolean => {
+                instance.get_boolean(&vr, &mut self.int).map_err(text)?;
+                Ok(f64::from(u8::from(self.int[0] != 0)))
+            }
+        }
+    }
+
+    fn integer(&mut self, instance: &mut Instance, output: Output) -> Result<i64, String> {
+        Ok(self.value(instance, output)? as i64)
+    }
+
+    /// The slip velocity (kept in `self.slip`) and whether the contact sticks; appends the
+    /// recorded outputs to `trace`.
+    fn sample(&mut self, instance: &mut Instance, trace: &mut Vec<f64>) -> Result<bool, String> {
+        self.slip = self.value(instance, self.probe.slip_velocity)?;
+        let sticking = self.value(instance, self.probe.sticking)? != 0.0;
+        for i in 0..self.record.outputs.len() {
+            let v = self.value(instance, self.record.outputs[i])?;
+            trace.push(v);
+        }
+        Ok(sticking)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tanh_signal_is_the_release_formula() {
+        let s = Signal::Tanh {
+            offset: 100.0,
+            amplitude: 30.0,
+            tau: 0.4,
+            t0: 0.0,
+        };
+        assert_eq!(s.at(0, 0.0), 100.0);
+        // tanh(1) = 0.7615941559557649 (Abramowitz & Stegun 4.5)
+        assert!((s.at(4, 0.4) - (100.0 - 30.0 * 0.761_594_155_955_764_9)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn samples_hold_their_last_value() {
+        let s = Signal::Samples(vec![1.0, 2.0]);
+        assert_eq!((s.at(0, 0.0), s.at(1, 0.1), s.at(7, 0.7)), (1.0, 2.0, 2.0));
+        assert!(Signal::Samples(vec![]).at(0, 0.0).is_nan());
+    }
+
+    #[test]
+    fn a_library_that_is_no_fmu_is_refused_by_name() {
+        let e = Runner::new(Path::new("libc.so.6"), "", "")
+            .err()
+            .expect("refused");
+        assert!(e.contains("has no fmi2Instantiate"), "{e}");
+        let e = Runner::new(Path::new("/nonexistent/x.so"), "", "")
+            .err()
+            .expect("refused");
+        assert!(e.starts_with("dlopen /nonexistent/x.so"), "{e}");
+    }
+}
