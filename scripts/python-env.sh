@@ -9,8 +9,14 @@ py="$venv/bin/python"
 stamp="$venv/.requirements.sha256"
 want="$( { sha256sum "$req" | cut -d' ' -f1; python3 -c 'import sys; print(sys.version)'; } | sha256sum | cut -d' ' -f1)"
 
+# The brakegroan package (python/), editable; maturin rebuilds its native extension into the
+# workspace's target/ when the Rust sources changed (a no-op check otherwise).
+install_package() {
+  (cd "$root/python" && VIRTUAL_ENV="$venv" "$venv/bin/maturin" develop --release --quiet >&2)
+}
+
 if [[ -x "$py" && -f "$stamp" && "$(cat "$stamp")" == "$want" ]]; then
-  echo "$py"; exit 0
+  install_package; echo "$py"; exit 0
 fi
 
 rm -rf "$venv"
@@ -28,5 +34,6 @@ if ! python3 -m venv "$venv" >/dev/null 2>&1; then
 fi
 "$py" -m pip install -q --disable-pip-version-check --upgrade pip >&2 || true
 "$py" -m pip install -q --disable-pip-version-check -r "$req" >&2
+install_package
 echo "$want" > "$stamp"
 echo "$py"

@@ -67,35 +67,41 @@ def brake_force(run: paper.Run, s: dict, path: pathlib.Path) -> pathlib.Path:
     return _save(fig, path)
 
 
-def slip_velocity(run: paper.Run, s: dict, path: pathlib.Path, figure: str) -> pathlib.Path:
-    """Figs. 4b / 8: slip velocity against time, transient and steady regions marked."""
+def slip_velocity(run: paper.Run, s: dict, path: pathlib.Path, figure) -> pathlib.Path:
+    """Figs. 4b / 8: slip velocity against time, transient and steady regions marked (any
+    run: a region is left out where s has no first slip or steady start; figure None: no
+    paper figure number)."""
     t, sv = run["time"], run["slipVelocity"]
     fig, ax = plt.subplots(figsize=(8, 3.6))
     t1, ts = s["first_slip"], s["steady_start"]
-    ax.axvspan(t1, ts, color="#fbe5d6", lw=0, zorder=0)
-    ax.axvspan(ts, t[-1], color="#e2f0d9", lw=0, zorder=0)
     ax.plot(t, sv, color=LINE, lw=0.7)
-    top = 1.12 * np.max(sv)
-    ax.set_ylim(min(-0.03, 1.1 * np.min(sv)), 1.25 * np.max(sv))
-    ax.text(0.5 * (t1 + ts), top, f"transient\n{t1:.3f}-{ts:.3f} s", ha="center", va="bottom",
-            fontsize=8)
-    ax.text(0.5 * (ts + t[-1]), top, f"steady state (from {ts:.3f} s)", ha="center",
-            va="bottom", fontsize=8)
-    ax.annotate(f"initial slip\n{t1:.4f} s", (t1, 0.0), xytext=(0.03, 0.5 * top),
-                arrowprops=dict(arrowstyle="->", color="0.3"), fontsize=8)
+    top = 1.12 * max(np.max(sv), 1e-3)
+    ax.set_ylim(min(-0.03, 1.1 * np.min(sv)), 1.25 * max(np.max(sv), 1e-3))
+    if t1 is not None and ts is not None:
+        ax.axvspan(t1, ts, color="#fbe5d6", lw=0, zorder=0)
+        ax.axvspan(ts, t[-1], color="#e2f0d9", lw=0, zorder=0)
+        ax.text(0.5 * (t1 + ts), top, f"transient\n{t1:.3f}-{ts:.3f} s", ha="center",
+                va="bottom", fontsize=8)
+        ax.text(0.5 * (ts + t[-1]), top, f"steady state (from {ts:.3f} s)", ha="center",
+                va="bottom", fontsize=8)
+    if t1 is not None:
+        ax.annotate(f"initial slip\n{t1:.4f} s", (t1, 0.0), xytext=(0.03, 0.5 * top),
+                    arrowprops=dict(arrowstyle="->", color="0.3"), fontsize=8)
     ax.set(xlabel="time (s)", ylabel=r"slip velocity $\dot\delta = \dot\theta_r - \dot\theta_b$"
            " (rad/s)", xlim=(0, t[-1]),
-           title=f"{run.name}: brake/rotor slip velocity (paper Fig. {figure})")
+           title=f"{run.name}: brake/rotor slip velocity"
+                 + (f" (paper Fig. {figure})" if figure else ""))
     return _save(fig, path)
 
 
 def phase_plane(run: paper.Run, s: dict, path: pathlib.Path, figure: str) -> pathlib.Path:
     """Figs. 5 / 9: phase planes of the relative brake/rotor motion, start marked (X), the
-    last two steady periods thick."""
+    last two steady periods thick (none where s has no orbit)."""
     d = run.data
     t = d["time"]
     delta = d["rotorAngle"] - d["brakeAngle"]
-    a, b = paper.steady_windows(run, s["orbit"], periods=1)
+    orbit = s["orbit"]
+    a, b = paper.steady_windows(run, orbit, periods=1) if orbit else (np.inf, -np.inf)
     sel = (t >= a) & (t <= b)
     panels = [
         (delta, d["slipVelocity"], r"relative displacement $\delta = \theta_r - \theta_b$ (rad)",
@@ -118,8 +124,8 @@ def phase_plane(run: paper.Run, s: dict, path: pathlib.Path, figure: str) -> pat
         ax.ticklabel_format(axis="x", style="sci", scilimits=(-2, 2))
     axes[0, 0].legend(loc="upper left")
     # Number the stops of one steady period on (b): a stop is a point on the delta axis.
-    n = s["orbit"]["n"]
-    stops = [x for x in s["orbit"]["stops"] if a - 1e-9 <= x < b][:n]
+    n = orbit["n"] if orbit else 0
+    stops = [x for x in orbit["stops"] if a - 1e-9 <= x < b][:n] if orbit else []
     x_b = panels[1][0]
     names = ["1st", "2nd", "3rd"] + [f"{k}th" for k in range(4, 9)]
     top = np.max(d["slipVelocity"])
@@ -130,8 +136,8 @@ def phase_plane(run: paper.Run, s: dict, path: pathlib.Path, figure: str) -> pat
                             xytext=(xv, (0.12 + 0.1 * k) * top), ha="center", fontsize=8,
                             color="#c00000", arrowprops=dict(arrowstyle="->", color="#c00000",
                                                              lw=0.7))
-    fig.suptitle(f"{run.name}: phase planes (paper Fig. {figure}); {n} stop(s) per period",
-                 fontsize=11)
+    fig.suptitle(f"{run.name}: phase planes" + (f" (paper Fig. {figure})" if figure else "")
+                 + (f"; {n} stop(s) per period" if orbit else "; no steady orbit"), fontsize=11)
     fig.tight_layout()
     return _save(fig, path)
 
@@ -189,9 +195,11 @@ def steady_cycles(run: paper.Run, s: dict, path: pathlib.Path) -> pathlib.Path:
     return _save(fig, path)
 
 
-def spectrogram(run: paper.Run, s: dict, path: pathlib.Path, f_max: float = 500.0):
+def spectrogram(run: paper.Run, s: dict, path: pathlib.Path, f_max: float = 500.0,
+                t_steady: float = paper.T_STEADY):
     """Fig. 14: time-frequency content of the brake (caliper) acceleration, with the
-    stick-slip frequency and its harmonics marked, and the steady spectrum."""
+    stick-slip frequency and its harmonics marked (where s has an orbit), and the spectrum
+    after t_steady."""
     t, x = run["time"], run["brakeAcceleration"]
     fs = 1.0 / run.h
     nper = int(round(0.2 * fs))
@@ -200,8 +208,8 @@ def spectrogram(run: paper.Run, s: dict, path: pathlib.Path, f_max: float = 500.
     keep = f <= f_max
     db = 20 * np.log10(sxx[keep] / np.max(sxx[keep]) + 1e-12)
     o = s["orbit"]
-    f0 = 1.0 / o["period"]
-    f_line = o["n"] * f0          # one stick-slip per stop: the mean stop rate
+    f0 = 1.0 / o["period"] if o else np.inf
+    f_line = o["n"] * f0 if o else np.inf     # one stick-slip per stop: the mean stop rate
     fig, (ax, ax2) = plt.subplots(2, 1, figsize=(8, 7.2), height_ratios=[3, 2])
     mesh = ax.pcolormesh(tt, f[keep], db, shading="auto", cmap="magma", vmin=-60, vmax=0,
                          rasterized=True)
@@ -214,11 +222,12 @@ def spectrogram(run: paper.Run, s: dict, path: pathlib.Path, f_max: float = 500.
                     transform=ax.get_yaxis_transform())
     ax.axhline(MEASURED_HZ, color="#00b0f0", lw=1.0, ls=":", label="measured main band 76 Hz")
     ax.legend(loc="upper right", fontsize=7, framealpha=0.8)
-    ax.axvline(s["first_slip"], color="w", lw=0.8, ls=":")
+    if s["first_slip"] is not None:
+        ax.axvline(s["first_slip"], color="w", lw=0.8, ls=":")
     ax.set(xlabel="time (s), window centres", ylabel="frequency (Hz)", ylim=(0, f_max),
            xlim=(tt[0], tt[-1]),
            title=f"{run.name}: spectrogram of the brake acceleration (0.2 s Hann windows)")
-    fa, amp = paper.spectrum(t, x)
+    fa, amp = paper.spectrum(t, x, t_min=t_steady)
     sel = fa <= f_max
     ax2.semilogy(fa[sel], amp[sel], color=LINE, lw=0.8)
     lo = np.max(amp[sel]) * 1e-4
@@ -227,16 +236,17 @@ def spectrogram(run: paper.Run, s: dict, path: pathlib.Path, f_max: float = 500.
         ax2.axvline(k * f0, color="#c00000", lw=0.5, ls="--", alpha=0.6 if k % o["n"] else 1.0)
     ax2.axvline(MEASURED_HZ, color="#00b0f0", lw=1.2, ls=":", label="measured main band 76 Hz")
     hm = s["harmonic"]
-    ax2.annotate(f"strongest: {hm['frequency']:.1f} Hz = {hm['harmonic']} x {f0:.2f} Hz",
-                 (hm["frequency"], np.max(amp[sel])), xytext=(hm["frequency"] + 30,
-                                                            np.max(amp[sel]) * 4),
-                 fontsize=8, arrowprops=dict(arrowstyle="->", color="0.3"))
-    ax2.plot([], [], color="#c00000", lw=0.8, ls="--",
-             label=f"harmonics of the orbit frequency 1/period = {f0:.2f} Hz")
+    if hm:
+        ax2.annotate(f"strongest: {hm['frequency']:.1f} Hz = {hm['harmonic']} x {f0:.2f} Hz",
+                     (hm["frequency"], np.max(amp[sel])), xytext=(hm["frequency"] + 30,
+                                                                np.max(amp[sel]) * 4),
+                     fontsize=8, arrowprops=dict(arrowstyle="->", color="0.3"))
+        ax2.plot([], [], color="#c00000", lw=0.8, ls="--",
+                 label=f"harmonics of the orbit frequency 1/period = {f0:.2f} Hz")
     ax2.legend(loc="upper right", framealpha=0.9)
     ax2.set(xlabel="frequency (Hz)", ylabel=r"amplitude (rad/s$^2$)", xlim=(0, f_max),
-            title=f"steady spectrum (t > {paper.T_STEADY:g} s, Hann window); "
-                  f"$f_{{ss}}$ = {f_line:.2f} Hz stick-slips per second")
+            title=f"steady spectrum (t > {t_steady:g} s, Hann window)"
+                  + (f"; $f_{{ss}}$ = {f_line:.2f} Hz stick-slips per second" if o else ""))
     fig.tight_layout()
     return _save(fig, path)
 

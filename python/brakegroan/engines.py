@@ -1,0 +1,137 @@
+"""The two ways a run goes: `native` (the Rust runner through its PyO3 extension: one call per
+batch, no Python per step) and `fmpy` (the same calls, step by step, through fmpy's FMU2Slave,
+for checking). Both load the FMU once per process (per thread) and reuse one instance with
+fmi2Reset, and both return the same outcome dicts."""
+from __future__ import annotations
+
+import math
+import threading
+import time
+
+from .fmu import Fmu, library_path, unzipped
+
+_ENGINES: dict = {}
+_LOCK = threading.Lock()
+
+
+def engine(fmu: Fmu, name: str):
+    """This thread's engine `name` for the FMU, made on first use."""
+    key = (fmu.digest, name, threading.get_ident())
+    with _LOCK:
+        cached = _ENGINES.get(key)
+    if cached is None:
+        cached = {"native": NativeEngine, "fmpy": FmpyEngine}[name](fmu)
+        with _LOCK:
+            _ENGINES[key] = cached
+    return cached
+
+
+class NativeEngine:
+    def __init__(self, fmu: Fmu):
+        from . import _native
+
+        self.runner = _native.Runner(str(library_path(fmu)), fmu.description.guid,
+                                     unzipped(fmu).joinpath("resources").as_uri())
+
+    def check(self, cases: list) -> list:
+        return self.runner.check(cases)
+
+    def run(self, cases: list, probe: tuple, record=()) -> list:
+        return self.runner.run(cases, probe, list(record))
+
+
+def _signal(kind: str, values: list):
+    """The input at communication point k, time t; as groan_runner::Signal::at."""
+    if kind == "constant":
+        v = values[0]
+        return lambda k, t: v
+    if kind == "tanh":
+        offset, amplitude, tau, t0 = values
+        return lambda k, t: offset - amplitude * math.tanh((t - t0) / tau)
+    return lambda k, t: values[k] if k < len(values) else values[-1]
+
+
+class FmpyEngine:
+    """The native runner's call sequence, written against fmpy."""
+
+    def __init__(self, fmu: Fmu):
+        from fmpy.fmi2 import FMU2Slave
+
+        folder = unzipped(fmu)
+        self.slave = FMU2Slave(guid=fmu.description.guid, unzipDirectory=str(folder),
+                               modelIdentifier=fmu.description.model_identifier,
+                               instanceName="brakegroan-fmpy")
+        self.slave.instantiate()
+        self.used = False
+
+    def _getter(self, output):
+        vr, kind = output
+        get = {"Real": self.slave.getReal, "Integer": self.slave.getInteger,
+               "Boolean": self.slave.getBoolean}[kind]
+        return lambda: float(get([vr])[0])
+
+    def _initialize(self, case):
+        start_values, inputs, start, h, steps = case
+        if self.used:
+            self.slave.reset()
+        self.used = True
+        vrs = [vr for vr, _ in start_values] + [vr for vr, _, _ in inputs]
+        values = [x for _, x in start_values] + [_signal(k, v)(0, start) for _, k, v in inputs]
+        self.slave.setReal(vrs, values)
+        self.slave.setupExperiment(startTime=start, stopTime=start + h * steps)
+        self.slave.enterInitializationMode()
+        self.slave.exitInitializationMode()
+
+    def check(self, cases: list) -> list:
+        out = []
+        for case in cases:
+            try:
+                self._initialize(case)
+                out.append(None)
+            except Exception as e:  # fmpy raises on any error status
+                out.append(str(e))
+        return out
+
+    def run(self, cases: list, probe: tuple, record=()) -> list:
+        return [self._run(case, probe, record) for case in cases]
+
+    def _run(self, case, probe, record) -> dict:
+        begin = time.perf_counter()
+        start_values, inputs, start, h, steps = case
+        out = dict(initially_sticking=False, switch_times=[], switch_to_sticking=[],
+                   max_abs_slip_velocity=0.0, transitions=None, steps_done=0, error=None)
+        trace = []
+        slip, stick = self._getter(probe[0]), self._getter(probe[1])
+        recorders = [self._getter(o) for o in record]
+        varying = [(vr, _signal(k, v)) for vr, k, v in inputs if k != "constant"]
+        vrs = [vr for vr, _ in varying]
+        try:
+            self._initialize(case)
+            sticking = stick() != 0.0
+            out["initially_sticking"] = sticking
+            peak = abs(slip())
+            trace.extend(r() for r in recorders)
+            for k in range(steps):
+                t = start + k * h
+                if varying:
+                    self.slave.setReal(vrs, [f(k, t) for _, f in varying])
+                self.slave.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+                peak = max(peak, abs(slip()))
+                now = stick() != 0.0
+                trace.extend(r() for r in recorders)
+                out["steps_done"] = k + 1
+                if now != sticking:
+                    out["switch_times"].append(t)
+                    out["switch_to_sticking"].append(now)
+                    sticking = now
+            out["max_abs_slip_velocity"] = peak
+            if probe[2] is not None:
+                out["transitions"] = int(self._getter(probe[2])())
+            self.slave.terminate()
+        except Exception as e:  # an error status of the FMU ends this run only
+            out["error"] = str(e)
+        out["wall"] = time.perf_counter() - begin
+        import array
+
+        out["trace"] = array.array("d", trace).tobytes()
+        return out

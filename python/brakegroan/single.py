@@ -1,0 +1,198 @@
+"""One run with its whole time series: `brakegroan.simulate(...)` and `brakegroan run`."""
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+import math
+import pathlib
+
+import numpy as np
+
+from .analysis import events, metrics, paper
+from .engines import engine
+from .fmu import Fmu, FmuError, default_fmu
+from .spec import SCENARIO_DEFAULTS, Spec, SpecError
+
+
+@dataclasses.dataclass
+class Simulation:
+    """A run: `data` maps "time", every output and every input (the value held over the step
+    that ends at that row) to arrays; `metrics` holds the class and metrics (docs/sweeps.md);
+    `switches` the (time, "stick->slip" | "slip->stick") seen at the communication points."""
+    data: dict
+    metrics: dict
+    switches: list
+    step_size: float
+    steady_from: float
+    vehicle: str
+
+    def __getitem__(self, name):
+        return self.data[name]
+
+    @property
+    def time(self):
+        return self.data["time"]
+
+
+def read_force(path) -> tuple:
+    """(time, force) from a CSV of two columns, with or without a header row."""
+    path = pathlib.Path(path)
+    try:
+        with open(path, newline="") as f:
+            rows = [r for r in csv.reader(f) if r and not r[0].lstrip().startswith("#")]
+    except OSError as e:
+        raise SpecError(f"{path}: {e.strerror}") from None
+    try:
+        float(rows[0][0])
+    except (ValueError, IndexError):
+        rows = rows[1:]
+    try:
+        t = np.array([float(r[0]) for r in rows])
+        f = np.array([float(r[1]) for r in rows])
+    except (ValueError, IndexError):
+        raise SpecError(f"{path}: expected two numeric columns, time and force") from None
+    if t.size < 1 or not np.all(np.isfinite(t)) or not np.all(np.isfinite(f)):
+        raise SpecError(f"{path}: no rows, or values that are not finite")
+    if np.any(np.diff(t) <= 0):
+        raise SpecError(f"{path}: time must increase from row to row")
+    return t, f
+
+
+def simulate(spec=None, *, fmu=None, force=None, engine_name: str = "native",
+             **values) -> Simulation:
+    """Runs one case and returns its time series and metrics.
+
+    spec: a Spec, a TOML path or None (the defaults: the paper's AT release);
+    force: None (the scenario's release), a (time, force) pair of arrays or a CSV path;
+    values: scenario keys (vehicle, beta, tau, force_offset, stop_time, step_size,
+    friction_gap, slip_line) or FMU parameters by name, e.g. simulate(vehicle="MT", mu_k=0.45).
+    """
+    if spec is None:
+        spec = Spec.from_dict({})
+    elif not isinstance(spec, Spec):
+        spec = Spec.load(spec)
+    spec = spec.with_values(values)
+    try:
+        f = Fmu.read(fmu or spec.fmu or default_fmu())
+    except FmuError as e:
+        raise SpecError(str(e)) from None
+    d = f.description
+    spec.check_names(d)
+    h, stop = spec.scenario["step_size"], spec.scenario["stop_time"]
+    steps = round(stop / h)
+    grid = np.arange(steps + 1) * h
+    samples = None
+    if force is not None:
+        t_force, f_force = read_force(force) if isinstance(force, (str, pathlib.Path)) else (
+            np.asarray(force[0], dtype=float), np.asarray(force[1], dtype=float))
+        samples = np.interp(grid, t_force, f_force)
+    r = spec.resolve(d, {}, force_samples=samples)
+    from .sweep import refuse
+
+    refuse(f, [{}], [(0, r.case)])
+    outputs = d.outputs()
+    record = [(v.vr, v.type) for v in outputs]
+    out = engine(f, engine_name).run([r.case], spec.probe(d), record)[0]
+    m = metrics(out, r.stop_time, r.steady_from, step_size=h)
+    rows = out["steps_done"] + 1
+    trace = np.frombuffer(out["trace"], dtype=float).reshape(rows, len(outputs))
+    data = {"time": grid[:rows]}
+    for i, v in enumerate(outputs):
+        data[v.name] = trace[:, i].copy()
+    by_vr = {x.vr: x.name for x in d.variables.values()}
+    for vr, kind, vals in r.case[1]:
+        held = _held(kind, vals, grid[:rows])
+        data[by_vr[vr]] = held
+    switches = [(t, k) for t, k, _, _ in events(out)]
+    if out["error"]:
+        m["error"] = out["error"]
+    return Simulation(data, m, switches, h, r.steady_from, spec.scenario["vehicle"])
+
+
+def _held(kind: str, values: list, t: np.ndarray) -> np.ndarray:
+    """The input value the FMU held over the step ending at each row (row 0: the start)."""
+    if kind == "constant":
+        return np.full(t.size, values[0])
+    if kind == "tanh":
+        offset, amplitude, tau, t0 = values
+        at_points = offset - amplitude * np.tanh((t - t0) / tau)
+    else:
+        v = np.asarray(values)
+        at_points = v[np.minimum(np.arange(t.size), v.size - 1)]
+    return np.concatenate([at_points[:1], at_points[:-1]])
+
+
+# ----------------------------------------------------------------------------- files
+def write(sim: Simulation, out: pathlib.Path, figures: bool = True, echo=print) -> list:
+    """timeseries.csv/.parquet, metrics.json, switches.csv and the figures into `out`."""
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    out.mkdir(parents=True, exist_ok=True)
+    names = list(sim.data)
+    paths = [out / "timeseries.csv", out / "timeseries.parquet", out / "metrics.json",
+             out / "switches.csv"]
+    matrix = np.column_stack([sim.data[n] for n in names])
+    np.savetxt(paths[0], matrix, delimiter=",", header=",".join(names), comments="",
+               fmt="%.17g")
+    pq.write_table(pa.table({n: sim.data[n] for n in names}), paths[1])
+    paths[2].write_text(json.dumps({k: (None if isinstance(v, float) and math.isnan(v) else v)
+                                    for k, v in sim.metrics.items()}, indent=2) + "\n")
+    with open(paths[3], "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["time [s]", "switch"])
+        w.writerows([(repr(t), k) for t, k in sim.switches])
+    if figures:
+        paths += draw(sim, out / "figures", echo)
+    return paths
+
+
+def draw(sim: Simulation, folder: pathlib.Path, echo=print) -> list:
+    """Slip velocity, phase planes and spectrogram, drawn by scripts/paper/figures.py."""
+    need = ("slipVelocity", "rotorAngle", "brakeAngle", "tireAngle", "rotorSpeed",
+            "brakeSpeed", "brakeAcceleration")
+    missing = [n for n in need if n not in sim.data]
+    if missing:
+        echo(f"figures skipped: the FMU has no {', '.join(missing)}")
+        return []
+    p = paper()
+    import figures
+
+    run = p.Run(sim.vehicle, sim.step_size, sim.data,
+                [(t, k, math.nan, math.nan) for t, k in sim.switches])
+    m = sim.metrics
+    s = dict(first_slip=None if math.isnan(m["first_slip_time"]) else m["first_slip_time"],
+             steady_start=None if math.isnan(m["steady_start"]) else m["steady_start"],
+             orbit=None, harmonic=None)
+    if m["class"] == "sustained groan":
+        o = p.orbit(run, t_min=sim.steady_from)
+        f, a = p.spectrum(run["time"], run["brakeAcceleration"], t_min=sim.steady_from)
+        sel = (f > 5.0) & (f < 500.0)
+        k = int(np.argmax(np.where(sel, a, 0.0)))
+        s.update(orbit=o, harmonic=dict(frequency=float(f[k]), orbit_frequency=1 / o["period"],
+                                        harmonic=int(round(f[k] * o["period"]))))
+    folder.mkdir(parents=True, exist_ok=True)
+    return [figures.slip_velocity(run, s, folder / "slip-velocity.png", None),
+            figures.phase_plane(run, s, folder / "phase-plane.png", None),
+            figures.spectrogram(run, s, folder / "spectrogram.png", t_steady=sim.steady_from)]
+
+
+def parse_set(items: list) -> dict:
+    """NAME=VALUE pairs of --set; numbers unless the name is `vehicle` or `force_input`."""
+    values = {}
+    for item in items or []:
+        name, sep, text = item.partition("=")
+        if not sep or not name:
+            raise SpecError(f"--set {item!r}: expected NAME=VALUE")
+        if name in ("vehicle", "force_input"):
+            values[name] = text
+            continue
+        try:
+            values[name] = float(text)
+        except ValueError:
+            raise SpecError(f"--set {name}: {text!r} is not a number") from None
+    return values
+
+
+__all__ = ["Simulation", "simulate", "write", "SCENARIO_DEFAULTS"]

@@ -1,0 +1,302 @@
+"""Sweep and run specifications (TOML): the scenario, fixed FMU start values, swept names, and
+their resolution into runs the engines execute. Every check that can fail is made here, before
+any run."""
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import math
+import pathlib
+import tomllib
+
+import numpy as np
+
+from .fmu import Description
+
+# The paper's brake release Fn(t) = Fm - beta tanh(t / tau), Fm = slip line + beta/2 + offset.
+SCENARIO_DEFAULTS = dict(vehicle="AT", stop_time=2.0, step_size=1e-4, beta=30.0, tau=0.4,
+                         force_offset=0.0, friction_gap=None, slip_line=None,
+                         force_input="brakeNormalForce")
+NUMERIC_SCENARIO = ("stop_time", "step_size", "beta", "tau", "force_offset", "friction_gap",
+                    "slip_line")
+# Outputs observed in every run; transitions = "" counts the switches from `sticking`.
+ANALYSIS_DEFAULTS = dict(slip_velocity="slipVelocity", sticking="sticking",
+                         transitions="stickSlipTransitions", steady_from=None)
+# Start values of the two vehicles of the paper (AT: the FMU's defaults, drive torque 76.8 N.m).
+PRESETS = {
+    "AT": dict(driveTorque=76.8, slopeTorque=0.0),
+    "MT": dict(driveTorque=0.0, slopeTorque=76.8, Jd=1.19, kd=5385.8, ct=12.25, dd=6.14,
+               dt=600.0),
+    "none": {},
+}
+# The steady window of the analysis starts at this fraction of the run by default: 1.2 s of
+# the paper's 2 s runs, where its release has settled (docs/validation.md).
+STEADY_FRACTION = 0.6
+TOP_LEVEL = ("fmu", "scenario", "parameters", "sweep", "analysis", "batch_size")
+
+
+class SpecError(ValueError):
+    """A specification that cannot be run; the message says which name and why."""
+
+
+def _number(where: str, value) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise SpecError(f"{where}: expected a number, got {value!r}")
+    x = float(value)
+    if not math.isfinite(x):
+        raise SpecError(f"{where}: {value!r} is not finite")
+    return x
+
+
+@dataclasses.dataclass
+class Resolved:
+    """One run as the engines take it, and what its analysis needs."""
+    case: tuple                 # (start values, inputs, start time, step, steps) by value reference
+    stop_time: float
+    step_size: float
+    steady_from: float
+    force: tuple                # ("tanh", [Fm, beta, tau, t0]) or ("samples", [...])
+    slip_line: float | None
+
+
+@dataclasses.dataclass
+class Spec:
+    scenario: dict
+    parameters: dict
+    axes: list                  # [(name, values)]: the grid is their product
+    samples: int | None         # random sampling instead of a grid: n, seed, {name: (low, high)}
+    seed: int
+    ranges: dict
+    analysis: dict
+    fmu: pathlib.Path | None
+    batch_size: int | None
+
+    # ----------------------------------------------------------------- reading
+    @staticmethod
+    def load(path) -> "Spec":
+        path = pathlib.Path(path)
+        try:
+            data = tomllib.loads(path.read_text())
+        except FileNotFoundError:
+            raise SpecError(f"{path}: no such spec file") from None
+        except tomllib.TOMLDecodeError as e:
+            raise SpecError(f"{path}: {e}") from None
+        return Spec.from_dict(data, base=path.parent)
+
+    @staticmethod
+    def from_dict(data: dict, base=None) -> "Spec":
+        unknown = sorted(set(data) - set(TOP_LEVEL))
+        if unknown:
+            raise SpecError(f"unknown top-level key(s) {', '.join(unknown)}; known: "
+                            f"{', '.join(TOP_LEVEL)}")
+        scenario = _table(data, "scenario", SCENARIO_DEFAULTS)
+        analysis = _table(data, "analysis", ANALYSIS_DEFAULTS)
+        parameters = {}
+        for name, value in data.get("parameters", {}).items():
+            parameters[name] = _number(f"[parameters] {name}", value)
+        axes, ranges = [], {}
+        sweep = dict(data.get("sweep", {}))
+        samples = sweep.pop("samples", None)
+        seed = sweep.pop("seed", 0)
+        if samples is not None and (isinstance(samples, bool) or not isinstance(samples, int)
+                                    or samples < 1):
+            raise SpecError(f"[sweep] samples: expected a positive integer, got {samples!r}")
+        if isinstance(seed, bool) or not isinstance(seed, int):
+            raise SpecError(f"[sweep] seed: expected an integer, got {seed!r}")
+        for name, value in sweep.items():
+            where = f"[sweep] {name}"
+            if samples is not None:
+                if not isinstance(value, dict) or set(value) != {"low", "high"}:
+                    raise SpecError(f"{where}: with samples = N, give {{ low = .., high = .. }}")
+                low, high = _number(f"{where}.low", value["low"]), _number(f"{where}.high",
+                                                                           value["high"])
+                if not low < high:
+                    raise SpecError(f"{where}: empty range (low {low:g} >= high {high:g})")
+                ranges[name] = (low, high)
+            else:
+                axes.append((name, _axis(where, name, value)))
+        if samples is not None and not ranges:
+            raise SpecError("[sweep] samples = N needs at least one { low, high } range")
+        batch = data.get("batch_size")
+        if batch is not None and (isinstance(batch, bool) or not isinstance(batch, int)
+                                  or batch < 1):
+            raise SpecError(f"batch_size: expected a positive integer, got {batch!r}")
+        fmu = data.get("fmu")
+        if fmu is not None:
+            fmu = pathlib.Path(fmu)
+            if base is not None and not fmu.is_absolute():
+                fmu = pathlib.Path(base) / fmu
+        spec = Spec(scenario, parameters, axes, samples, seed, ranges, analysis, fmu, batch)
+        spec._check_scenario(scenario, "[scenario]")
+        return spec
+
+    # ----------------------------------------------------------------- the runs
+    @property
+    def swept(self) -> list:
+        return [name for name, _ in self.axes] + list(self.ranges)
+
+    def cases(self) -> list:
+        """The swept values of every run, in run order (the grid row-major in the order the
+        names are given; or the random samples)."""
+        if self.samples is not None:
+            rng = np.random.default_rng(self.seed)
+            columns = {n: rng.uniform(lo, hi, self.samples) for n, (lo, hi) in self.ranges.items()}
+            return [{n: float(columns[n][i]) for n in columns} for i in range(self.samples)]
+        if not self.axes:
+            return [{}]
+        names = [n for n, _ in self.axes]
+        return [dict(zip(names, combo)) for combo in itertools.product(*(v for _, v in self.axes))]
+
+    def with_values(self, values: dict) -> "Spec":
+        """This spec with `values` (scenario keys or FMU names) fixed, as `--set` does."""
+        scenario, parameters = dict(self.scenario), dict(self.parameters)
+        for name, value in values.items():
+            if name in SCENARIO_DEFAULTS:
+                scenario[name] = value
+            else:
+                parameters[name] = _number(name, value)
+        spec = dataclasses.replace(self, scenario=scenario, parameters=parameters)
+        spec._check_scenario(scenario, "scenario")
+        return spec
+
+    def _check_scenario(self, s: dict, where: str) -> None:
+        if s["vehicle"] not in PRESETS:
+            raise SpecError(f"{where} vehicle: {s['vehicle']!r}; known: {', '.join(PRESETS)}")
+        for key in NUMERIC_SCENARIO:
+            if s[key] is not None:
+                s[key] = _number(f"{where} {key}", s[key])
+        for key in ("stop_time", "step_size", "tau"):
+            if s[key] <= 0:
+                raise SpecError(f"{where} {key}: must be > 0, got {s[key]:g}")
+        steps = round(s["stop_time"] / s["step_size"])
+        if steps < 1 or abs(steps * s["step_size"] - s["stop_time"]) > 1e-9 * s["stop_time"]:
+            raise SpecError(f"{where} stop_time {s['stop_time']:g} is not a whole number of "
+                            f"steps of step_size {s['step_size']:g}")
+        if s["slip_line"] is not None and s["slip_line"] <= 0:
+            raise SpecError(f"{where} slip_line: must be > 0, got {s['slip_line']:g}")
+        if not isinstance(s["force_input"], str):
+            raise SpecError(f"{where} force_input: expected a variable name")
+
+    def check_names(self, d: Description) -> None:
+        """Every FMU name the spec uses exists, with a causality that can take a value."""
+        v = d.variables
+        force = self.scenario["force_input"]
+        if force not in v or v[force].causality != "input" or v[force].type != "Real":
+            raise SpecError(f"[scenario] force_input: the FMU has no Real input {force!r}")
+        settable = {n for n, x in v.items() if x.type == "Real" and x.causality in
+                    ("parameter", "input") and n != force}
+
+        def need(name, where):
+            if name not in settable:
+                hint = ("" if name not in v else f" (it is a {v[name].causality} "
+                        f"{v[name].type})")
+                raise SpecError(f"{where} {name}: the FMU has no Real parameter or input of "
+                                f"that name{hint}; scenario keys: {', '.join(NUMERIC_SCENARIO)}")
+
+        for name in PRESETS[self.scenario["vehicle"]]:
+            need(name, f"vehicle = {self.scenario['vehicle']!r} sets")
+        for name in self.parameters:
+            need(name, "[parameters]")
+        for name in self.swept:
+            if name not in SCENARIO_DEFAULTS or name == "force_input":
+                need(name, "[sweep]")
+        for key in ("slip_velocity", "sticking"):
+            name = self.analysis[key]
+            if name not in v or v[name].causality != "output":
+                raise SpecError(f"[analysis] {key}: the FMU has no output {name!r}")
+        name = self.analysis["transitions"]
+        if name and (name not in v or v[name].type != "Integer"):
+            raise SpecError(f"[analysis] transitions: the FMU has no Integer output {name!r}"
+                            " (\"\" counts the switches of the sticking output)")
+
+    def resolve(self, d: Description, values: dict, force_samples=None) -> Resolved:
+        """The run with the swept `values`; `force_samples` (one per communication point)
+        replaces the scenario's release."""
+        s = dict(self.scenario)
+        start = {n: x.start for n, x in d.variables.items()}
+        fixed = dict(PRESETS[s["vehicle"]] if "vehicle" not in values
+                     else PRESETS[values["vehicle"]])
+        fixed.update(self.parameters)
+        for name, value in values.items():
+            if name in SCENARIO_DEFAULTS:
+                s[name] = value
+            else:
+                fixed[name] = value
+        if values:
+            self._check_scenario(s, "swept")
+
+        def value(name):
+            x = fixed.get(name, start.get(name))
+            if x is None:
+                raise SpecError(f"{name}: no value (the FMU gives no start value)")
+            return x
+
+        if s["friction_gap"] is not None:
+            fixed["mu_k"] = value("mu_s") - s["friction_gap"]
+        if s["slip_line"] is not None:
+            slip = s["slip_line"]
+        elif force_samples is None:
+            slip = abs(value("driveTorque") + value("slopeTorque")) / (value("rb") * value("mu_s"))
+        else:
+            slip = None
+        h, stop = s["step_size"], s["stop_time"]
+        steps = round(stop / h)
+        if force_samples is None:
+            fm = slip + s["beta"] / 2.0 + s["force_offset"]
+            force = ("tanh", [fm, s["beta"], s["tau"], 0.0])
+        else:
+            force = ("samples", [float(x) for x in force_samples])
+        variables = d.variables
+        start_values = [(variables[n].vr, float(x)) for n, x in fixed.items()
+                        if variables[n].causality == "parameter"]
+        inputs = [(variables[n].vr, "constant", [float(x)]) for n, x in fixed.items()
+                  if variables[n].causality == "input"]
+        inputs.append((variables[s["force_input"]].vr, force[0], force[1]))
+        steady = self.analysis["steady_from"]
+        steady = STEADY_FRACTION * stop if steady is None else _number("steady_from", steady)
+        return Resolved((start_values, inputs, 0.0, h, steps), stop, h, steady, force, slip)
+
+    def probe(self, d: Description) -> tuple:
+        v = d.variables
+
+        def out(name):
+            return (v[name].vr, v[name].type)
+
+        a = self.analysis
+        return (out(a["slip_velocity"]), out(a["sticking"]),
+                out(a["transitions"]) if a["transitions"] else None)
+
+
+def _table(data: dict, name: str, defaults: dict) -> dict:
+    """[name] of the spec over its defaults; unknown keys are refused."""
+    table = dict(defaults)
+    for key, value in data.get(name, {}).items():
+        if key not in defaults:
+            raise SpecError(f"[{name}] {key}: unknown; known: {', '.join(defaults)}")
+        table[key] = value
+    return table
+
+
+def _axis(where: str, name: str, value) -> list:
+    if name == "vehicle":
+        if not isinstance(value, list) or not value:
+            raise SpecError(f"{where}: give a non-empty list of {', '.join(PRESETS)}")
+        for x in value:
+            if x not in PRESETS:
+                raise SpecError(f"{where}: {x!r}; known: {', '.join(PRESETS)}")
+        return list(value)
+    if isinstance(value, list):
+        if not value:
+            raise SpecError(f"{where}: empty list")
+        return [_number(f"{where}[{i}]", x) for i, x in enumerate(value)]
+    if isinstance(value, dict):
+        if set(value) != {"start", "stop", "num"}:
+            raise SpecError(f"{where}: a range is {{ start = .., stop = .., num = .. }}")
+        a, b = _number(f"{where}.start", value["start"]), _number(f"{where}.stop", value["stop"])
+        num = value["num"]
+        if isinstance(num, bool) or not isinstance(num, int) or num < 1:
+            raise SpecError(f"{where}: empty range (num = {num!r}; need an integer >= 1)")
+        if num > 1 and a == b:
+            raise SpecError(f"{where}: empty range (start = stop = {a:g} with num = {num})")
+        return [float(x) for x in np.linspace(a, b, num)]
+    return [_number(where, value)]
