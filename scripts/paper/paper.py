@@ -226,7 +226,7 @@ def steady_start(run: Run, o: dict, rel_tol: float = 0.05) -> float:
     stops = switch_times(run, "slip->stick")
     intervals = np.diff(stops)
     pattern = np.asarray(o["pattern"])
-    fits = np.array([np.any(np.abs(pattern - i) <= rel_tol * pattern) for i in intervals])
+    fits = np.any(np.abs(pattern[None, :] - intervals[:, None]) <= rel_tol * pattern, axis=1)
     misfits = np.flatnonzero(~fits)
     return float(stops[misfits[-1] + 1]) if misfits.size else float(stops[0])
 

@@ -355,12 +355,18 @@ def stops_per_period(intervals, rel_tol=0.03, max_n=8, min_fraction=0.5, near_be
         return dict(n=None, period=None, pattern=None, fraction=max(fr.values()), fractions=fr)
     n = best
     ok = np.abs(I[n:] - I[:-n]) <= tol
-    sums = np.array([I[i:i + n].sum() for i in range(I.size - n + 1)])
+    # every window of n consecutive intervals (vectorised: groan maps classify thousands of runs)
+    windows = np.lib.stride_tricks.sliding_window_view(I, n)
+    sums = windows[:, 0].copy()
+    for k in range(1, n):
+        sums += windows[:, k]
     period = float(np.median(sums[:ok.size][ok])) if n > 1 else float(np.median(I))
     # pattern: the windows of n intervals that repeat, each rotated to start at its longest
     # interval, median per phase
-    wins = [np.roll(I[i:i + n], -int(np.argmax(I[i:i + n]))) for i in np.flatnonzero(ok)]
-    pattern = [float(v) for v in np.median(np.array(wins), axis=0)]
+    wins = windows[np.flatnonzero(ok)]
+    start = np.argmax(wins, axis=1)[:, None]
+    wins = np.take_along_axis(wins, (start + np.arange(n)) % n, axis=1)
+    pattern = [float(v) for v in np.median(wins, axis=0)]
     return dict(n=n, period=period, pattern=pattern, fraction=fr[n], fractions=fr)
 
 
