@@ -49,16 +49,16 @@ def heatmap(rows: list, a: str, b: str, path: pathlib.Path, grid: bool, title: s
     present = sorted({r["class"] for r in rows}, key=CLASSES.index)
     if grid:
         cells = _cells(rows, a, b)
-        xs = sorted({k[0] for k in cells}, key=str)
-        ys = sorted({k[1] for k in cells}, key=str)
+        xs = _ordered({k[0] for k in cells})
+        ys = _ordered({k[1] for k in cells})
         cls = np.full((len(ys), len(xs)), np.nan)
         freq = np.full((len(ys), len(xs)), np.nan)
         for (x, y), (c, f) in cells.items():
             cls[ys.index(y), xs.index(x)], freq[ys.index(y), xs.index(x)] = c, f
         ax.imshow(cls, origin="lower", aspect="auto", cmap=cmap, norm=norm,
                   extent=(-0.5, len(xs) - 0.5, -0.5, len(ys) - 0.5), interpolation="nearest")
-        step_x = max(1, len(xs) // 10)
-        step_y = max(1, len(ys) // 10)
+        step_x = max(1, math.ceil(len(xs) / 8))
+        step_y = max(1, math.ceil(len(ys) / 10))
         ax.set_xticks(range(0, len(xs), step_x), [_tick(x) for x in xs[::step_x]])
         ax.set_yticks(range(0, len(ys), step_y), [_tick(y) for y in ys[::step_y]])
         if np.sum(np.isfinite(freq)) >= 4 and len(xs) > 1 and len(ys) > 1:
@@ -89,8 +89,16 @@ def heatmap(rows: list, a: str, b: str, path: pathlib.Path, grid: bool, title: s
     return path
 
 
+def _ordered(values: set) -> list:
+    """Numbers in numeric order; names (vehicle) in alphabetical order."""
+    return sorted(values, key=lambda v: (isinstance(v, str), v if isinstance(v, str) else 0,
+                                         0 if isinstance(v, str) else v))
+
+
 def _tick(v) -> str:
-    return f"{v:.3g}" if isinstance(v, float) else str(v)
+    if not isinstance(v, float):
+        return str(v)
+    return f"{v:.0f}" if abs(v) >= 1000 else f"{v:.4g}"
 
 
 def heatmaps(rows: list, spec, out: pathlib.Path) -> list:
