@@ -40,6 +40,18 @@ class NativeEngine:
         return self.runner.run(cases, probe, list(record))
 
 
+def tanh(x: float) -> float:
+    """groan_runner::tanh, operation for operation: the engines set bit-identical inputs."""
+    y = -2.0 * abs(x)
+    if y > -1.0:
+        m = math.expm1(y)
+        t = -m / (2.0 + m)
+    else:
+        e = math.exp(y)
+        t = (1.0 - e) / (1.0 + e)
+    return math.copysign(t, x)
+
+
 def _signal(kind: str, values: list):
     """The input at communication point k, time t; as groan_runner::Signal::at."""
     if kind == "constant":
@@ -47,7 +59,7 @@ def _signal(kind: str, values: list):
         return lambda k, t: v
     if kind == "tanh":
         offset, amplitude, tau, t0 = values
-        return lambda k, t: offset - amplitude * math.tanh((t - t0) / tau)
+        return lambda k, t: offset - amplitude * tanh((t - t0) / tau)
     return lambda k, t: values[k] if k < len(values) else values[-1]
 
 

@@ -37,10 +37,25 @@ impl Signal {
                 amplitude,
                 tau,
                 t0,
-            } => offset - amplitude * ((t - t0) / tau).tanh(),
+            } => offset - amplitude * tanh((t - t0) / tau),
             Signal::Samples(v) => v.get(k).or(v.last()).copied().unwrap_or(f64::NAN),
         }
     }
+}
+
+/// tanh(x) from one exp (expm1 near 0): libm's tanh costs about a sixth of a BrakeGroan step, this a third of
+/// that, within a few ulp of it. The fmpy engine evaluates the same expression, so both engines
+/// set bit-identical inputs.
+pub fn tanh(x: f64) -> f64 {
+    let y = -2.0 * x.abs();
+    let t = if y > -1.0 {
+        let m = y.exp_m1(); // no cancellation near 0
+        -m / (2.0 + m)
+    } else {
+        let e = y.exp();
+        (1.0 - e) / (1.0 + e)
+    };
+    t.copysign(x)
 }
 
 /// The type of an output variable, which decides the fmi2Get call.
@@ -323,6 +338,19 @@ mod tests {
         let s = Signal::Samples(vec![1.0, 2.0]);
         assert_eq!((s.at(0, 0.0), s.at(1, 0.1), s.at(7, 0.7)), (1.0, 2.0, 2.0));
         assert!(Signal::Samples(vec![]).at(0, 0.0).is_nan());
+    }
+
+    #[test]
+    fn tanh_is_libm_tanh_to_a_few_ulp() {
+        for i in -4000..=4000 {
+            let x = f64::from(i) * 5e-3;
+            let (ours, libm) = (tanh(x), x.tanh());
+            assert!(
+                (ours - libm).abs() <= 4.0 * f64::EPSILON * libm.abs().max(1e-300),
+                "{x}"
+            );
+        }
+        assert_eq!((tanh(0.0), tanh(50.0), tanh(-50.0)), (0.0, 1.0, -1.0));
     }
 
     #[test]
