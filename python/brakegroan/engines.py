@@ -40,27 +40,37 @@ class NativeEngine:
         return self.runner.run(cases, probe, list(record))
 
 
+ANCHOR = 16     # groan_runner::ANCHOR
+
+
 def tanh(x: float) -> float:
     """groan_runner::tanh, operation for operation: the engines set bit-identical inputs."""
-    y = -2.0 * abs(x)
-    if y > -1.0:
-        m = math.expm1(y)
-        t = -m / (2.0 + m)
-    else:
-        e = math.exp(y)
-        t = (1.0 - e) / (1.0 + e)
-    return math.copysign(t, x)
+    e = math.exp(-2.0 * abs(x))
+    return math.copysign((1.0 - e) / (1.0 + e), x)
 
 
-def _signal(kind: str, values: list):
-    """The input at communication point k, time t; as groan_runner::Signal::at."""
+def at(kind: str, values: list, k: int, t: float) -> float:
+    """groan_runner::Signal::at."""
     if kind == "constant":
-        v = values[0]
-        return lambda k, t: v
+        return values[0]
     if kind == "tanh":
         offset, amplitude, tau, t0 = values
-        return lambda k, t: offset - amplitude * tanh((t - t0) / tau)
-    return lambda k, t: values[k] if k < len(values) else values[-1]
+        return offset - amplitude * tanh((t - t0) / tau)
+    return values[k] if k < len(values) else values[-1]
+
+
+def sample(kind: str, values: list, start: float, h: float, steps: int) -> list:
+    """groan_runner::Signal::sample, operation for operation."""
+    if kind == "tanh" and start >= values[3]:
+        offset, amplitude, tau, t0 = values
+        factor = math.exp(-2.0 * h / tau)
+        out, e = [], 0.0
+        for k in range(steps + 1):
+            x = (start + k * h - t0) / tau
+            e = math.exp(-2.0 * abs(x)) if k % ANCHOR == 0 else e * factor
+            out.append(offset - amplitude * math.copysign((1.0 - e) / (1.0 + e), x))
+        return out
+    return [at(kind, values, k, start + k * h) for k in range(steps + 1)]
 
 
 class FmpyEngine:
@@ -85,10 +95,14 @@ class FmpyEngine:
     def _initialize(self, case):
         start_values, inputs, start, h, steps = case
         if self.used:
-            self.slave.reset()
+            try:
+                self.slave.reset()
+            except Exception:  # an instance left in error may refuse it: start a new one
+                self.slave.freeInstance()
+                self.slave.instantiate()
         self.used = True
         vrs = [vr for vr, _ in start_values] + [vr for vr, _, _ in inputs]
-        values = [x for _, x in start_values] + [_signal(k, v)(0, start) for _, k, v in inputs]
+        values = [x for _, x in start_values] + [at(k, v, 0, start) for _, k, v in inputs]
         self.slave.setReal(vrs, values)
         self.slave.setupExperiment(startTime=start, stopTime=start + h * steps)
         self.slave.enterInitializationMode()
@@ -115,20 +129,22 @@ class FmpyEngine:
         trace = []
         slip, stick = self._getter(probe[0]), self._getter(probe[1])
         recorders = [self._getter(o) for o in record]
-        varying = [(vr, _signal(k, v)) for vr, k, v in inputs if k != "constant"]
+        varying = [(vr, sample(k, v, start, h, steps)) for vr, k, v in inputs if k != "constant"]
         vrs = [vr for vr, _ in varying]
         try:
             self._initialize(case)
             sticking = stick() != 0.0
             out["initially_sticking"] = sticking
             peak = abs(slip())
+            out["max_abs_slip_velocity"] = peak
             trace.extend(r() for r in recorders)
             for k in range(steps):
                 t = start + k * h
                 if varying:
-                    self.slave.setReal(vrs, [f(k, t) for _, f in varying])
+                    self.slave.setReal(vrs, [table[k] for _, table in varying])
                 self.slave.doStep(currentCommunicationPoint=t, communicationStepSize=h)
                 peak = max(peak, abs(slip()))
+                out["max_abs_slip_velocity"] = peak
                 now = stick() != 0.0
                 trace.extend(r() for r in recorders)
                 out["steps_done"] = k + 1
@@ -136,7 +152,6 @@ class FmpyEngine:
                     out["switch_times"].append(t)
                     out["switch_to_sticking"].append(now)
                     sticking = now
-            out["max_abs_slip_velocity"] = peak
             if probe[2] is not None:
                 out["transitions"] = int(self._getter(probe[2])())
             self.slave.terminate()

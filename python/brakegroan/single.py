@@ -10,7 +10,7 @@ import pathlib
 import numpy as np
 
 from .analysis import events, metrics, paper
-from .engines import engine
+from .engines import engine, sample
 from .fmu import Fmu, FmuError, default_fmu
 from .spec import SCENARIO_DEFAULTS, Spec, SpecError
 
@@ -102,24 +102,16 @@ def simulate(spec=None, *, fmu=None, force=None, engine_name: str = "native",
         data[v.name] = trace[:, i].copy()
     by_vr = {x.vr: x.name for x in d.variables.values()}
     for vr, kind, vals in r.case[1]:
-        held = _held(kind, vals, grid[:rows])
-        data[by_vr[vr]] = held
+        data[by_vr[vr]] = _held(kind, vals, h, rows)
     switches = [(t, k) for t, k, _, _ in events(out)]
     if out["error"]:
         m["error"] = out["error"]
     return Simulation(data, m, switches, h, r.steady_from, spec.scenario["vehicle"])
 
 
-def _held(kind: str, values: list, t: np.ndarray) -> np.ndarray:
+def _held(kind: str, values: list, h: float, rows: int) -> np.ndarray:
     """The input value the FMU held over the step ending at each row (row 0: the start)."""
-    if kind == "constant":
-        return np.full(t.size, values[0])
-    if kind == "tanh":
-        offset, amplitude, tau, t0 = values
-        at_points = offset - amplitude * np.tanh((t - t0) / tau)
-    else:
-        v = np.asarray(values)
-        at_points = v[np.minimum(np.arange(t.size), v.size - 1)]
+    at_points = np.asarray(sample(kind, values, 0.0, h, rows - 1))
     return np.concatenate([at_points[:1], at_points[:-1]])
 
 
