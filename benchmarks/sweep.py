@@ -3,7 +3,7 @@ Dask workers, a 100 x 100 map end to end, and fmpy + Dask for the ratio.
 
     cargo build --release -p harness && cargo run --release -p packaging
     .venv/bin/python benchmarks/sweep.py [--rounds 7] [--batch 64] [--scaling-runs 2000]
-        [--map 100] [--skip-map] [--skip-fmpy]
+        [--map 100] [--skip-worker] [--skip-scaling] [--skip-map] [--skip-fmpy]
 
 1. per worker: the AT paper run (2 s, h = 1e-4) as a sweep worker does it (`run_batch` of
    --batch runs in one process: reset, initialize, step, classify), interleaved round by round
@@ -33,7 +33,7 @@ sys.path.insert(0, str(ROOT / "python"))
 
 from brakegroan.fmu import Fmu  # noqa: E402
 from brakegroan.spec import Spec  # noqa: E402
-from brakegroan.sweep import batches, dask_client, plan, run_batch  # noqa: E402
+from brakegroan.sweep import batch_size, batches, dask_client, plan, run_batch  # noqa: E402
 
 
 def harness(path, fmu) -> dict:
@@ -154,18 +154,26 @@ def fmpy_ratio(args, tmp, fmu_path):
             wait([client.submit(run_batch, fmu, name, p.items[:1], p.probe, pure=False,
                                 workers=[w]) for w in client.scheduler_info()["workers"]])
             start = time.perf_counter()
+            size = batch_size(p.spec, len(p.items), 2)
             wait([client.submit(run_batch, fmu, name, b, p.probe, pure=False)
-                  for b in batches(p.items, 2)])
+                  for b in batches(p.items, size)])
             times[name] = time.perf_counter() - start
     walls = {name: command(args, spec, tmp / f"fmpy-{name}", "--engine", name, "--no-plots")
              for name in ("native", "fmpy")}
+    alone = {}
+    for name in ("native", "fmpy"):                 # the same 16 runs in this process
+        run_batch(p.fmu, name, p.items[:1], p.probe)
+        start = time.perf_counter()
+        run_batch(p.fmu, name, p.items, p.probe)
+        alone[name] = time.perf_counter() - start
     print("## 4. fmpy + Dask against native + Dask: the 4 x 4 grid, 2 workers\n")
-    print("| engine | runs (s, warm cluster) | whole command (s) |")
-    print("|---|---|---|")
+    print("| engine | runs (s, warm cluster) | whole command (s) | the 16 runs in one process, no Dask (s) |")
+    print("|---|---|---|---|")
     for name in ("native", "fmpy"):
-        print(f"| {name} | {times[name]:.3f} | {walls[name]:.1f} |")
-    print(f"\nratio fmpy / native: {times['fmpy'] / times['native']:.0f}x for the runs, "
-          f"{walls['fmpy'] / walls['native']:.1f}x for the whole command\n")
+        print(f"| {name} | {times[name]:.3f} | {walls[name]:.1f} | {alone[name]:.3f} |")
+    print(f"\nratio fmpy / native: {times['fmpy'] / times['native']:.0f}x for the runs on the "
+          f"cluster, {walls['fmpy'] / walls['native']:.1f}x for the whole command, "
+          f"{alone['fmpy'] / alone['native']:.0f}x for the runs alone\n")
 
 
 def main():
@@ -176,14 +184,18 @@ def main():
     ap.add_argument("--batch", type=int, default=64)
     ap.add_argument("--scaling-runs", type=int, default=2000)
     ap.add_argument("--map", type=int, default=100)
+    ap.add_argument("--skip-worker", action="store_true")
+    ap.add_argument("--skip-scaling", action="store_true")
     ap.add_argument("--skip-map", action="store_true")
     ap.add_argument("--skip-fmpy", action="store_true")
     args = ap.parse_args()
     Fmu.read(args.fmu)
     print(f"measured {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}, load average "
           f"{os.getloadavg()[0]:.1f} on {os.cpu_count()} cores\n")
-    per_worker(args, args.fmu)
-    scaling(args, args.fmu)
+    if not args.skip_worker:
+        per_worker(args, args.fmu)
+    if not args.skip_scaling:
+        scaling(args, args.fmu)
     with tempfile.TemporaryDirectory() as tmp:
         if not args.skip_map:
             whole_map(args, pathlib.Path(tmp))

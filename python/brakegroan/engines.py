@@ -77,14 +77,33 @@ class FmpyEngine:
     """The native runner's call sequence, written against fmpy."""
 
     def __init__(self, fmu: Fmu):
-        from fmpy.fmi2 import FMU2Slave
+        from ctypes import byref
+
+        from fmpy import fmi2
 
         folder = unzipped(fmu)
-        self.slave = FMU2Slave(guid=fmu.description.guid, unzipDirectory=str(folder),
-                               modelIdentifier=fmu.description.model_identifier,
-                               instanceName="brakegroan-fmpy")
-        self.slave.instantiate()
+        self.slave = fmi2.FMU2Slave(guid=fmu.description.guid, unzipDirectory=str(folder),
+                                    modelIdentifier=fmu.description.model_identifier,
+                                    instanceName="brakegroan-fmpy")
+        # The FMU's messages are kept for a failed run's error, not printed (fmpy's default).
+        self.messages = []
+        self.callbacks = fmi2.fmi2CallbackFunctions()
+        self.callbacks.logger = fmi2.fmi2CallbackLoggerTYPE(self._log)
+        self.callbacks.allocateMemory = fmi2.fmi2CallbackAllocateMemoryTYPE(fmi2.calloc)
+        self.callbacks.freeMemory = fmi2.fmi2CallbackFreeMemoryTYPE(fmi2.free)
+        try:  # fmpy's proxy formats the variadic message, where its native helper exists
+            from fmpy.logging import addLoggerProxy
+
+            addLoggerProxy(byref(self.callbacks))
+        except Exception:
+            pass
+        self.slave.instantiate(callbacks=self.callbacks)
         self.used = False
+
+    def _log(self, _env, _instance, _status, category, message):
+        if len(self.messages) < 200:
+            self.messages.append(f"[{(category or b'').decode(errors='replace')}] "
+                                 f"{(message or b'').decode(errors='replace')}")
 
     def _getter(self, output):
         vr, kind = output
@@ -99,7 +118,7 @@ class FmpyEngine:
                 self.slave.reset()
             except Exception:  # an instance left in error may refuse it: start a new one
                 self.slave.freeInstance()
-                self.slave.instantiate()
+                self.slave.instantiate(callbacks=self.callbacks)
         self.used = True
         vrs = [vr for vr, _ in start_values] + [vr for vr, _, _ in inputs]
         values = [x for _, x in start_values] + [at(k, v, 0, start) for _, k, v in inputs]
@@ -123,6 +142,7 @@ class FmpyEngine:
 
     def _run(self, case, probe, record) -> dict:
         begin = time.perf_counter()
+        self.messages.clear()
         start_values, inputs, start, h, steps = case
         out = dict(initially_sticking=False, switch_times=[], switch_to_sticking=[],
                    max_abs_slip_velocity=0.0, transitions=None, steps_done=0, error=None)
@@ -156,7 +176,7 @@ class FmpyEngine:
                 out["transitions"] = int(self._getter(probe[2])())
             self.slave.terminate()
         except Exception as e:  # an error status of the FMU ends this run only
-            out["error"] = str(e)
+            out["error"] = "; ".join([str(e)] + self.messages)
         out["wall"] = time.perf_counter() - begin
         import array
 

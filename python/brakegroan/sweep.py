@@ -24,6 +24,9 @@ from .spec import Spec, SpecError
 # workers busy to the end and the progress bar moving, large enough that Dask's per-task cost
 # (about a millisecond) stays below 1 %.
 MAX_BATCH = 64
+# A small sweep still sends at least this many runs per task (when every worker gets one):
+# a task's round trip costs more than a few native runs.
+MIN_BATCH = 8
 # Batches per worker at least, so that a slow batch does not leave a worker idle at the end.
 BATCHES_PER_WORKER = 4
 # runs.parquet is rewritten at most this often (and at the end).
@@ -164,9 +167,13 @@ def batches(items: list, size: int) -> list:
 
 
 def batch_size(spec: Spec, todo: int, workers: int) -> int:
+    """The spec's, else up to MAX_BATCH runs and BATCHES_PER_WORKER batches per worker, but no
+    fewer than MIN_BATCH runs where every worker still gets one."""
     if spec.batch_size:
         return spec.batch_size
-    return max(1, min(MAX_BATCH, math.ceil(todo / (BATCHES_PER_WORKER * max(1, workers)))))
+    workers = max(1, workers)
+    size = min(MAX_BATCH, math.ceil(todo / (BATCHES_PER_WORKER * workers)))
+    return max(1, size, min(MIN_BATCH, math.ceil(todo / workers)))
 
 
 @contextlib.contextmanager
