@@ -192,3 +192,29 @@ def test_cli_reports_a_bad_spec_on_stderr_with_status_2(tmp_path, fmu_path):
     assert done.returncode == 2
     assert "brakegroan: error: the FMU refuses 1 of 2" in done.stderr
     assert not (tmp_path / "out").exists()
+
+
+def test_an_interrupted_sweep_keeps_what_finished_and_resumes(tmp_path, fmu_path):
+    import signal
+
+    spec = tmp_path / "spec.toml"
+    spec.write_text("batch_size = 16\n[scenario]\nstop_time = 0.5\n"
+                    "[sweep]\nbeta = { start = 10.0, stop = 60.0, num = 60 }\n"
+                    "tau = { start = 0.1, stop = 0.8, num = 50 }\n")
+    out = tmp_path / "out"
+    argv = [str(pathlib.Path(sys.executable).parent / "brakegroan"), "sweep", str(spec),
+            "--out", str(out), "--serial", "--no-progress", "--no-plots"]
+    env = {**os.environ, "BRAKEGROAN_FMU": fmu_path}
+    p = subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                         text=True)
+    _wait_for(out / "runs.parquet")                   # the first batch is written at once
+    p.send_signal(signal.SIGINT)
+    _, err = p.communicate(timeout=120)
+    assert p.returncode == 130, err
+    assert "interrupted; finished runs are kept" in err
+    kept = pq.read_table(out / "runs.parquet").column("run").to_pylist()
+    assert 16 <= len(kept) < 3000 and kept == sorted(set(kept))
+    done = subprocess.run(argv, env=env, capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.startswith(f"{3000 - len(kept)} runs in ")
+    assert pq.read_table(out / "runs.parquet").column("run").to_pylist() == list(range(3000))
