@@ -10,7 +10,8 @@ Dask workers, a 100 x 100 map end to end, and fmpy + Dask for the ratio.
    with the harness (`target/release/harness --runs 21 --json`: setReal + doStep + getReal of
    14 outputs per step, instantiation not timed). Rates are runs per second.
 2. scaling: --scaling-runs AT runs (a beta x tau grid) on a LocalCluster of 1, then 2, worker
-   processes, timed from the first submit to the last result (cluster start-up not included).
+   processes, alternated 3 times (best of each), timed from the first submit to the last result
+   (cluster start-up not included).
 3. map: `brakegroan sweep` of a --map x --map beta x tau grid on 2 local workers, the whole
    command (cluster start-up, Parquet, heatmap) timed.
 4. fmpy: the 4 x 4 grid of the tests through `--engine fmpy` and `--engine native`, 2 workers.
@@ -86,8 +87,9 @@ def grid_spec(n_beta, n_tau) -> dict:
                       "tau": {"start": 0.01, "stop": 0.8, "num": n_tau}}}
 
 
-def on_cluster(p, workers, batch) -> float:
-    """Seconds from the first submit to the last result on a warm LocalCluster."""
+def on_cluster(p, workers, batch) -> tuple:
+    """Seconds from the first submit to the last result on a warm LocalCluster, and the sum of
+    the runs' own wall times (over the elapsed time: how many ran at once)."""
     from distributed import wait
 
     with dask_client(workers, None) as client:
@@ -100,21 +102,28 @@ def on_cluster(p, workers, batch) -> float:
                    for b in batches(p.items, batch)]
         wait(futures)
         elapsed = time.perf_counter() - start
-        assert all(f.status == "finished" for f in futures)
-    return elapsed
+        busy = sum(r["wall_time"] for f in futures for r in f.result())
+    return elapsed, busy
 
 
 def scaling(args, fmu_path):
     side = int(math.sqrt(args.scaling_runs))
     p = plan(Spec.from_dict(grid_spec(side, args.scaling_runs // side)), fmu_path)
     n = len(p.items)
-    one = on_cluster(p, 1, args.batch)
-    two = on_cluster(p, 2, args.batch)
+    # alternated, best of 3 each: the load of a shared machine moves from minute to minute
+    ones, twos = [], []
+    for _ in range(3):
+        ones.append(on_cluster(p, 1, args.batch))
+        twos.append(on_cluster(p, 2, args.batch))
+    (one, busy_one), (two, busy_two) = min(ones), min(twos)
     print("## 2. One and two local workers\n")
-    print("| workers | runs | seconds | runs / s |")
-    print("|---|---|---|---|")
-    print(f"| 1 | {n} | {one:.2f} | {n / one:.0f} |")
-    print(f"| 2 | {n} | {two:.2f} | {n / two:.0f} |")
+    print("| workers | runs | seconds | runs / s | runs at once (sum of run times / seconds) |"
+          " mean run (ms) |")
+    print("|---|---|---|---|---|---|")
+    print(f"| 1 | {n} | {one:.2f} | {n / one:.0f} | {busy_one / one:.2f} |"
+          f" {busy_one / n * 1e3:.2f} |")
+    print(f"| 2 | {n} | {two:.2f} | {n / two:.0f} | {busy_two / two:.2f} |"
+          f" {busy_two / n * 1e3:.2f} |")
     print(f"\nspeed-up with two workers: {one / two:.2f}x\n")
 
 
