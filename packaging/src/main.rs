@@ -2,7 +2,11 @@
 //! `binaries/linux64/BrakeGroan.so` and `documentation/index.html` (generated from the XML, so
 //! the variable table cannot disagree with the FMU).
 //!
+//! It then writes `BrakeSystem.ssp` beside it (ssp.rs) when HydraulicBrake.fmu is there too.
+//!
 //! `cargo run --release -p packaging [-- --out PATH]`
+
+mod ssp;
 
 use quick_xml::events::Event;
 use quick_xml::{Reader, XmlVersion};
@@ -198,6 +202,7 @@ fn run() -> Result<PathBuf, String> {
     }
     zip.finish()
         .map_err(|e| format!("{}: {e}", out.display()))?;
+    ssp::write_brake_system(out.parent().unwrap_or(Path::new(".")))?;
     Ok(out)
 }
 

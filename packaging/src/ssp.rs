@@ -1,0 +1,507 @@
+//! Writes `BrakeSystem.ssp` (SSP 1.0) beside the FMUs: BrakeGroan driven by HydraulicBrake's pad
+//! normal force. The connectors are read from each FMU's own modelDescription.xml, so the system
+//! description cannot disagree with the FMUs it holds.
+//!
+//! Archive layout (docs/coupling.md explains who reads what):
+//! - `SystemStructure.ssd`: system inputs and outputs, both components, every connection (fmpy,
+//!   fmu-manipulation-toolbox, OMSimulator).
+//! - `DirectAT.ssd`, `DirectMT.ssd`: the components and their one connection, no system
+//!   connectors, each component bound to a parameter set (libcosim: it refuses connections that
+//!   do not start at a component and reads only component-level parameter bindings).
+//! - `resources/AT.ssv`, `resources/MT.ssv`: the vehicles, names `BrakeGroan.Jd`, ... (bound at
+//!   system level, the form fmpy's SSP loop applies by name prefix).
+//! - `resources/BrakeGroan-AT.ssv`, `resources/BrakeGroan-MT.ssv`: the same values with the
+//!   component's own names `Jd`, ... (bound at component level).
+
+use brakegroan::physics::Parameters;
+use quick_xml::events::Event;
+use quick_xml::{Reader, XmlVersion};
+use std::fmt::Write as _;
+use std::fs::File;
+use std::io::{Read, Write};
+use std::path::{Path, PathBuf};
+use zip::CompressionMethod;
+use zip::write::SimpleFileOptions;
+
+const ARCHIVE: &str = "BrakeSystem.ssp";
+const SYSTEM: &str = "BrakeSystem";
+const BRAKE_GROAN: &str = "BrakeGroan";
+const HYDRAULIC_BRAKE: &str = "HydraulicBrake";
+const SSD_NS: &str = r#"xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon" xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues""#;
+const SSV_NS: &str = r#"xmlns:ssv="http://ssp-standard.org/SSP1/SystemStructureParameterValues" xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon""#;
+
+/// The one physical connection: pad normal force out of the hydraulics into the groan model.
+const FORCE_CONNECTION: (&str, &str, &str, &str) = (
+    HYDRAULIC_BRAKE,
+    "brakeNormalForce",
+    BRAKE_GROAN,
+    "brakeNormalForce",
+);
+
+/// System inputs: (system connector, component, component input).
+const SYSTEM_INPUTS: [(&str, &str, &str); 3] = [
+    ("pedalForce", HYDRAULIC_BRAKE, "pedalForce"),
+    ("driveTorque", BRAKE_GROAN, "driveTorque"),
+    ("slopeTorque", BRAKE_GROAN, "slopeTorque"),
+];
+
+/// System outputs worth recording: (system connector, component, component output).
+const SYSTEM_OUTPUTS: [(&str, &str, &str); 7] = [
+    ("slipVelocity", BRAKE_GROAN, "slipVelocity"),
+    ("sticking", BRAKE_GROAN, "sticking"),
+    ("stickSlipTransitions", BRAKE_GROAN, "stickSlipTransitions"),
+    ("brakeTorque", BRAKE_GROAN, "brakeTorque"),
+    ("brakeNormalForce", HYDRAULIC_BRAKE, "brakeNormalForce"),
+    ("caliperPressure", HYDRAULIC_BRAKE, "caliperPressure"),
+    (
+        "masterCylinderPressure",
+        HYDRAULIC_BRAKE,
+        "masterCylinderPressure",
+    ),
+];
+
+/// One connector as an FMU declares it.
+#[derive(Debug, Clone, PartialEq)]
+struct Variable {
+    name: String,
+    causality: String,
+    /// `Real`, `Integer`, `Boolean`, `String` or `Enumeration`
+    kind: String,
+    unit: String,
+}
+
+/// One unit definition: name and its `BaseUnit` attributes, verbatim (`None`: the FMU declares
+/// the name without a `BaseUnit`, which SSP requires, so such a unit is left out).
+#[derive(Debug, Clone, PartialEq)]
+struct Unit {
+    name: String,
+    base: Option<Vec<(String, String)>>,
+}
+
+/// What the SSD needs from one FMU.
+struct Fmu {
+    name: &'static str,
+    bytes: Vec<u8>,
+    variables: Vec<Variable>,
+    units: Vec<Unit>,
+}
+
+impl Fmu {
+    fn read(dir: &Path, name: &'static str) -> Result<Self, String> {
+        let path = dir.join(format!("{name}.fmu"));
+        let bytes = std::fs::read(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let mut archive = zip::ZipArchive::new(std::io::Cursor::new(&bytes))
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+        let mut xml = String::new();
+        archive
+            .by_name("modelDescription.xml")
+            .map_err(|e| format!("{}: modelDescription.xml: {e}", path.display()))?
+            .read_to_string(&mut xml)
+            .map_err(|e| format!("{}: modelDescription.xml: {e}", path.display()))?;
+        let (variables, units) =
+            parse_model_description(&xml).map_err(|e| format!("{}: {e}", path.display()))?;
+        Ok(Self {
+            name,
+            bytes,
+            variables,
+            units,
+        })
+    }
+
+    fn variable(&self, name: &str, causality: &str) -> Result<&Variable, String> {
+        self.variables
+            .iter()
+            .find(|v| v.name == name && v.causality == causality)
+            .ok_or_else(|| format!("{}.fmu has no {causality} named {name}", self.name))
+    }
+
+    /// The connectors the SSD lists for this component: inputs, outputs and parameters.
+    fn connectors(&self) -> impl Iterator<Item = &Variable> {
+        self.variables
+            .iter()
+            .filter(|v| matches!(v.causality.as_str(), "input" | "output" | "parameter"))
+    }
+}
+
+fn parse_model_description(xml: &str) -> Result<(Vec<Variable>, Vec<Unit>), String> {
+    let mut reader = Reader::from_str(xml);
+    reader.config_mut().trim_text(true);
+    let mut variables: Vec<Variable> = Vec::new();
+    let mut units: Vec<Unit> = Vec::new();
+    let mut in_variable = false;
+    loop {
+        let event = reader
+            .read_event()
+            .map_err(|e| format!("modelDescription.xml: {e}"))?;
+        let (element, is_start) = match &event {
+            Event::Start(e) => (e.clone(), true),
+            Event::Empty(e) => (e.clone(), false),
+            Event::End(e) => {
+                if AsRef::<str>::as_ref(&e.name()) == "ScalarVariable" {
+                    in_variable = false;
+                }
+                continue;
+            }
+            Event::Eof => break,
+            _ => continue,
+        };
+        let attributes: Vec<(String, String)> = element
+            .attributes()
+            .flatten()
+            .filter_map(|a| {
+                let key = AsRef::<str>::as_ref(&a.key).to_string();
+                let value = a.normalized_value(XmlVersion::Implicit1_0).ok()?;
+                Some((key, value.into_owned()))
+            })
+            .collect();
+        let get = |key: &str| {
+            attributes
+                .iter()
+                .find(|(k, _)| k == key)
+                .map(|(_, v)| v.clone())
+                .unwrap_or_default()
+        };
+        match AsRef::<str>::as_ref(&element.name()) {
+            "ScalarVariable" => {
+                variables.push(Variable {
+                    name: get("name"),
+                    causality: match get("causality") {
+                        c if c.is_empty() => "local".into(),
+                        c => c,
+                    },
+                    kind: String::new(),
+                    unit: String::new(),
+                });
+                in_variable = is_start;
+            }
+            kind @ ("Real" | "Integer" | "Boolean" | "String" | "Enumeration") if in_variable => {
+                if let Some(v) = variables.last_mut() {
+                    v.kind = kind.to_string();
+                    v.unit = get("unit");
+                }
+            }
+            "Unit" => units.push(Unit {
+                name: get("name"),
+                base: None,
+            }),
+            "BaseUnit" => {
+                if let Some(u) = units.last_mut() {
+                    u.base = Some(attributes);
+                }
+            }
+            _ => {}
+        }
+    }
+    if let Some(v) = variables.iter().find(|v| v.kind.is_empty()) {
+        return Err(format!("variable {} has no type element", v.name));
+    }
+    Ok((variables, units))
+}
+
+fn escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+        .replace('"', "&quot;")
+}
+
+/// `unit="N"` when that unit is defined in `units`, else nothing (no dangling reference).
+fn unit_attribute(unit: &str, units: &[Unit]) -> String {
+    if units.iter().any(|u| u.name == unit) {
+        format!(r#" unit="{}""#, escape(unit))
+    } else {
+        String::new()
+    }
+}
+
+/// `<ssd:Connector name=".." kind=".."><ssc:Real unit="N"/></ssd:Connector>` and its kin.
+fn connector(out: &mut String, indent: &str, name: &str, kind: &str, v: &Variable, units: &[Unit]) {
+    let _ = writeln!(
+        out,
+        r#"{indent}<ssd:Connector name="{}" kind="{kind}"><ssc:{}{}/></ssd:Connector>"#,
+        escape(name),
+        v.kind,
+        unit_attribute(&v.unit, units)
+    );
+}
+
+fn units_element(out: &mut String, prefix: &str, indent: &str, units: &[Unit]) {
+    let _ = writeln!(out, "{indent}<{prefix}:Units>");
+    for u in units {
+        let base: String = u
+            .base
+            .iter()
+            .flatten()
+            .map(|(k, v)| format!(r#" {k}="{}""#, escape(v)))
+            .collect();
+        let _ = writeln!(
+            out,
+            r#"{indent}  <ssc:Unit name="{}"><ssc:BaseUnit{base}/></ssc:Unit>"#,
+            escape(&u.name)
+        );
+    }
+    let _ = writeln!(out, "{indent}</{prefix}:Units>");
+}
+
+/// The units the connectors use, each once, from the FMUs' UnitDefinitions (the first FMU
+/// that defines a unit with its base units wins).
+fn used_units(fmus: &[Fmu]) -> Vec<Unit> {
+    let mut units: Vec<Unit> = Vec::new();
+    for v in fmus.iter().flat_map(|f| f.connectors()) {
+        if units.iter().any(|u| u.name == v.unit) {
+            continue;
+        }
+        let defined = fmus.iter().flat_map(|f| &f.units);
+        if let Some(u) = defined
+            .filter(|u| u.base.is_some())
+            .find(|u| u.name == v.unit)
+        {
+            units.push(u.clone());
+        }
+    }
+    units
+}
+
+/// A parameter set of BrakeGroan; `prefix` is prepended to each name (`"BrakeGroan."` or `""`).
+fn parameter_set(
+    name: &str,
+    description: &str,
+    values: &Parameters,
+    prefix: &str,
+    groan: &Fmu,
+) -> Result<String, String> {
+    let mut out = format!(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ssv:ParameterSet {SSV_NS} version=\"1.0\" name=\"{name}\" description=\"{}\">\n  <ssv:Parameters>\n",
+        escape(description)
+    );
+    let defined: Vec<Unit> = groan
+        .units
+        .iter()
+        .filter(|u| u.base.is_some())
+        .cloned()
+        .collect();
+    let mut units = Vec::new();
+    for (parameter, value) in values.named() {
+        let v = groan.variable(parameter, "parameter")?;
+        let _ = writeln!(
+            out,
+            r#"    <ssv:Parameter name="{prefix}{parameter}"><ssv:Real value="{value:?}"{}/></ssv:Parameter>"#,
+            unit_attribute(&v.unit, &defined)
+        );
+        if let Some(u) = defined.iter().find(|u| u.name == v.unit)
+            && !units.contains(u)
+        {
+            units.push(u.clone());
+        }
+    }
+    out.push_str("  </ssv:Parameters>\n");
+    units_element(&mut out, "ssv", "  ", &units);
+    out.push_str("</ssv:ParameterSet>\n");
+    Ok(out)
+}
+
+/// The components with their connectors; `binding(component)` gives an optional
+/// `<ssd:ParameterBindings>` element for it.
+fn elements(out: &mut String, fmus: &[Fmu], units: &[Unit], binding: &dyn Fn(&str) -> String) {
+    out.push_str("    <ssd:Elements>\n");
+    for fmu in fmus {
+        let _ = writeln!(
+            out,
+            r#"      <ssd:Component name="{0}" type="application/x-fmu-sharedlibrary" source="resources/{0}.fmu">"#,
+            fmu.name
+        );
+        out.push_str("        <ssd:Connectors>\n");
+        for v in fmu.connectors() {
+            connector(out, "          ", &v.name, &v.causality, v, units);
+        }
+        out.push_str("        </ssd:Connectors>\n");
+        out.push_str(&binding(fmu.name));
+        out.push_str("      </ssd:Component>\n");
+    }
+    out.push_str("    </ssd:Elements>\n");
+}
+
+fn connection(out: &mut String, start: (&str, &str), end: (&str, &str)) {
+    let element = |role: &str, e: &str| {
+        if e.is_empty() {
+            String::new()
+        } else {
+            format!(r#" {role}Element="{e}""#)
+        }
+    };
+    let _ = writeln!(
+        out,
+        r#"      <ssd:Connection{} startConnector="{}"{} endConnector="{}"/>"#,
+        element("start", start.0),
+        start.1,
+        element("end", end.0),
+        end.1
+    );
+}
+
+fn head(name: &str, description: &str) -> String {
+    format!(
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ssd:SystemStructureDescription {SSD_NS} version=\"1.0\" name=\"{name}\">\n  <ssd:System name=\"{SYSTEM}\" description=\"{}\">\n",
+        escape(description)
+    )
+}
+
+fn tail(out: &mut String, units: &[Unit]) {
+    out.push_str("  </ssd:System>\n");
+    units_element(out, "ssd", "  ", units);
+    out.push_str("  <ssd:DefaultExperiment startTime=\"0\" stopTime=\"2\"/>\n");
+    out.push_str("</ssd:SystemStructureDescription>\n");
+}
+
+fn force_connection(out: &mut String) {
+    out.push_str("    <ssd:Connections>\n");
+    let (from, output, to, input) = FORCE_CONNECTION;
+    connection(out, (from, output), (to, input));
+}
+
+/// `SystemStructure.ssd`: system connectors, both components, all connections, AT bound.
+fn system_structure(fmus: &[Fmu]) -> Result<String, String> {
+    let find = |name: &str| {
+        fmus.iter()
+            .find(|f| f.name == name)
+            .expect("both FMUs read")
+    };
+    let units = used_units(fmus);
+    let mut out = head(
+        SYSTEM,
+        "BrakeGroan (creep groan) with its pad normal force from HydraulicBrake (pedal to pad)",
+    );
+    out.push_str("    <ssd:Connectors>\n");
+    for (name, component, input) in SYSTEM_INPUTS {
+        connector(
+            &mut out,
+            "      ",
+            name,
+            "input",
+            find(component).variable(input, "input")?,
+            &units,
+        );
+    }
+    for (name, component, output) in SYSTEM_OUTPUTS {
+        let v = find(component).variable(output, "output")?;
+        connector(&mut out, "      ", name, "output", v, &units);
+    }
+    out.push_str("    </ssd:Connectors>\n");
+    out.push_str("    <ssd:ParameterBindings>\n      <ssd:ParameterBinding source=\"resources/AT.ssv\"/>\n    </ssd:ParameterBindings>\n");
+    elements(&mut out, fmus, &units, &|_| String::new());
+    force_connection(&mut out);
+    for (name, component, input) in SYSTEM_INPUTS {
+        connection(&mut out, ("", name), (component, input));
+    }
+    for (name, component, output) in SYSTEM_OUTPUTS {
+        connection(&mut out, (component, output), ("", name));
+    }
+    out.push_str("    </ssd:Connections>\n");
+    tail(&mut out, &units);
+    Ok(out)
+}
+
+/// `Direct<vehicle>.ssd`: components and the force connection only, BrakeGroan bound to the
+/// vehicle's component-level parameter set.
+fn direct(fmus: &[Fmu], vehicle: &str) -> String {
+    let units = used_units(fmus);
+    let mut out = head(
+        &format!("{SYSTEM}-{vehicle}"),
+        &format!(
+            "The {vehicle} vehicle; no system connectors: drive pedalForce, driveTorque and slopeTorque at the components"
+        ),
+    );
+    elements(&mut out, fmus, &units, &|component| {
+        if component == BRAKE_GROAN {
+            format!(
+                "        <ssd:ParameterBindings>\n          <ssd:ParameterBinding source=\"resources/{BRAKE_GROAN}-{vehicle}.ssv\"/>\n        </ssd:ParameterBindings>\n"
+            )
+        } else {
+            String::new()
+        }
+    });
+    force_connection(&mut out);
+    out.push_str("    </ssd:Connections>\n");
+    tail(&mut out, &units);
+    out
+}
+
+/// Writes `BrakeSystem.ssp` into `dir` from `BrakeGroan.fmu` and `HydraulicBrake.fmu` there.
+/// Without HydraulicBrake.fmu there is no system to write: says so and returns `Ok(None)`.
+pub fn write_brake_system(dir: &Path) -> Result<Option<PathBuf>, String> {
+    if !dir.join(format!("{HYDRAULIC_BRAKE}.fmu")).is_file() {
+        eprintln!(
+            "packaging: no {HYDRAULIC_BRAKE}.fmu in {}: {ARCHIVE} not written",
+            dir.display()
+        );
+        return Ok(None);
+    }
+    let fmus = [
+        Fmu::read(dir, HYDRAULIC_BRAKE)?,
+        Fmu::read(dir, BRAKE_GROAN)?,
+    ];
+    let groan = &fmus[1];
+    fmus[0].variable(FORCE_CONNECTION.1, "output")?;
+    groan.variable(FORCE_CONNECTION.3, "input")?;
+
+    let vehicles = [
+        (
+            "AT",
+            "Automatic-transmission vehicle (the paper's Figure 3)",
+            Parameters::AUTOMATIC,
+        ),
+        (
+            "MT",
+            "Manual-transmission vehicle (the paper's Figure 7)",
+            Parameters::MANUAL,
+        ),
+    ];
+    let mut entries: Vec<(String, Vec<u8>)> = vec![(
+        "SystemStructure.ssd".into(),
+        system_structure(&fmus)?.into_bytes(),
+    )];
+    for (vehicle, description, values) in &vehicles {
+        entries.push((
+            format!("Direct{vehicle}.ssd"),
+            direct(&fmus, vehicle).into_bytes(),
+        ));
+        entries.push((
+            format!("resources/{vehicle}.ssv"),
+            parameter_set(
+                vehicle,
+                description,
+                values,
+                &format!("{BRAKE_GROAN}."),
+                groan,
+            )?
+            .into_bytes(),
+        ));
+        entries.push((
+            format!("resources/{BRAKE_GROAN}-{vehicle}.ssv"),
+            parameter_set(vehicle, description, values, "", groan)?.into_bytes(),
+        ));
+    }
+
+    let out = dir.join(ARCHIVE);
+    let file = File::create(&out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let mut zip = zip::ZipWriter::new(file);
+    let text = SimpleFileOptions::default().compression_method(CompressionMethod::Deflated);
+    // An FMU is a zip already: store it as it is.
+    let stored = SimpleFileOptions::default().compression_method(CompressionMethod::Stored);
+    let fmu_entries = fmus.iter().map(|f| {
+        (
+            format!("resources/{}.fmu", f.name),
+            f.bytes.as_slice(),
+            stored,
+        )
+    });
+    let text_entries = entries.iter().map(|(n, b)| (n.clone(), b.as_slice(), text));
+    for (name, bytes, options) in text_entries.chain(fmu_entries) {
+        zip.start_file(name.as_str(), options)
+            .map_err(|e| format!("{name}: {e}"))?;
+        zip.write_all(bytes).map_err(|e| format!("{name}: {e}"))?;
+    }
+    zip.finish()
+        .map_err(|e| format!("{}: {e}", out.display()))?;
+    Ok(Some(out))
+}
