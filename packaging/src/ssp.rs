@@ -262,14 +262,40 @@ fn used_units(fmus: &[Fmu]) -> Vec<Unit> {
     units
 }
 
-/// A parameter set of BrakeGroan; `prefix` is prepended to each name (`"BrakeGroan."` or `""`).
-fn parameter_set(
-    name: &str,
-    description: &str,
-    values: &Parameters,
-    prefix: &str,
-    groan: &Fmu,
-) -> Result<String, String> {
+/// One vehicle: its parameters and the start values of its load inputs.
+struct Vehicle {
+    name: &'static str,
+    description: &'static str,
+    parameters: Parameters,
+    drive_torque: f64,
+    slope_torque: f64,
+}
+
+/// The paper's creep torque (N.m): the AT vehicle's drive torque, the MT vehicle's slope torque.
+const CREEP_TORQUE: f64 = 76.8;
+
+const VEHICLES: [Vehicle; 2] = [
+    Vehicle {
+        name: "AT",
+        description: "Automatic-transmission vehicle (the paper's Figure 3): drive torque 76.8 N.m",
+        parameters: Parameters::AUTOMATIC,
+        drive_torque: CREEP_TORQUE,
+        slope_torque: 0.0,
+    },
+    Vehicle {
+        name: "MT",
+        description: "Manual-transmission vehicle on a slope (the paper's Figure 7): slope torque 76.8 N.m",
+        parameters: Parameters::MANUAL,
+        drive_torque: 0.0,
+        slope_torque: CREEP_TORQUE,
+    },
+];
+
+/// A vehicle's parameter set for BrakeGroan; `prefix` is prepended to each name
+/// (`"BrakeGroan."` or `""`). The load inputs' start values are in it too: a master applies a
+/// set before initialization, so BrakeGroan starts at the vehicle's own static equilibrium.
+fn parameter_set(vehicle: &Vehicle, prefix: &str, groan: &Fmu) -> Result<String, String> {
+    let (name, description) = (vehicle.name, vehicle.description);
     let mut out = format!(
         "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<ssv:ParameterSet {SSV_NS} version=\"1.0\" name=\"{name}\" description=\"{}\">\n  <ssv:Parameters>\n",
         escape(description)
@@ -281,8 +307,13 @@ fn parameter_set(
         .cloned()
         .collect();
     let mut units = Vec::new();
-    for (parameter, value) in values.named() {
-        let v = groan.variable(parameter, "parameter")?;
+    let parameters = vehicle.parameters.named().map(|(n, v)| (n, v, "parameter"));
+    let inputs = [
+        ("driveTorque", vehicle.drive_torque, "input"),
+        ("slopeTorque", vehicle.slope_torque, "input"),
+    ];
+    for (parameter, value, causality) in parameters.into_iter().chain(inputs) {
+        let v = groan.variable(parameter, causality)?;
         let _ = writeln!(
             out,
             r#"    <ssv:Parameter name="{prefix}{parameter}"><ssv:Real value="{value:?}"{}/></ssv:Parameter>"#,
@@ -444,41 +475,22 @@ pub fn write_brake_system(dir: &Path) -> Result<Option<PathBuf>, String> {
     fmus[0].variable(FORCE_CONNECTION.1, "output")?;
     groan.variable(FORCE_CONNECTION.3, "input")?;
 
-    let vehicles = [
-        (
-            "AT",
-            "Automatic-transmission vehicle (the paper's Figure 3)",
-            Parameters::AUTOMATIC,
-        ),
-        (
-            "MT",
-            "Manual-transmission vehicle (the paper's Figure 7)",
-            Parameters::MANUAL,
-        ),
-    ];
     let mut entries: Vec<(String, Vec<u8>)> = vec![(
         "SystemStructure.ssd".into(),
         system_structure(&fmus)?.into_bytes(),
     )];
-    for (vehicle, description, values) in &vehicles {
+    for vehicle in &VEHICLES {
+        let name = vehicle.name;
         entries.push((
-            format!("Direct{vehicle}.ssd"),
-            direct(&fmus, vehicle).into_bytes(),
+            format!("Direct{name}.ssd"),
+            direct(&fmus, name).into_bytes(),
         ));
+        let prefixed = parameter_set(vehicle, &format!("{BRAKE_GROAN}."), groan)?;
+        entries.push((format!("resources/{name}.ssv"), prefixed.into_bytes()));
+        let own_names = parameter_set(vehicle, "", groan)?;
         entries.push((
-            format!("resources/{vehicle}.ssv"),
-            parameter_set(
-                vehicle,
-                description,
-                values,
-                &format!("{BRAKE_GROAN}."),
-                groan,
-            )?
-            .into_bytes(),
-        ));
-        entries.push((
-            format!("resources/{BRAKE_GROAN}-{vehicle}.ssv"),
-            parameter_set(vehicle, description, values, "", groan)?.into_bytes(),
+            format!("resources/{BRAKE_GROAN}-{name}.ssv"),
+            own_names.into_bytes(),
         ));
     }
 
