@@ -2,7 +2,8 @@
 # BrakeGroan's main command: builds the FMU, ensures the Python venv, runs the paper's AT and MT
 # creep-groan scenarios through fmpy and writes into results/ (or --out DIR):
 #   AT.csv, MT.csv (time, every output, brakeNormalForce), AT-events.csv, MT-events.csv,
-#   AT-brake-acceleration.wav (48 kHz, 16-bit), figures/*.png and validation.md.
+#   AT-brake-acceleration.wav (48 kHz, 16-bit), figures/*.png and validation.md; with
+#   BrakeSystem.ssp also coupled-{slow,fast}-release.csv and figures/coupled-release.png.
 # --update-docs also copies the figures to docs/figures/ and the report to docs/validation.md.
 # BRAKEGROAN_FMU=path uses that FMU instead of building one.
 #
@@ -18,7 +19,7 @@ while [[ $# -gt 0 ]]; do
     --update-docs) update=(--update-docs); shift ;;
     --out) out="$2"; shift 2 ;;
     --out=*) out="${1#--out=}"; shift ;;
-    -h|--help) sed -n '2,9p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
+    -h|--help) sed -n '2,10p' "$0" | sed 's/^# \{0,1\}//'; exit 0 ;;
     *) echo "main.sh: unknown argument $1 (try --help)" >&2; exit 2 ;;
   esac
 done
@@ -46,6 +47,14 @@ echo "$python"
 
 echo "== paper scenarios (fmpy)"
 "$python" scripts/paper/run.py --fmu "$fmu" --out "$out" "${update[@]}"
+
+echo "== coupled slow pedal release (BrakeSystem.ssp through fmpy)"
+ssp="$(dirname "$fmu")/BrakeSystem.ssp"
+if [[ -f "$ssp" ]]; then
+  "$python" scripts/coupling/release.py --quick --ssp "$ssp" --out "$out" "${update[@]}"
+else
+  echo "no $ssp: packaging writes it once HydraulicBrake.fmu is built"
+fi
 
 echo "== validation report"
 "$python" scripts/paper/report.py --results "$out" --output "$out/validation.md"

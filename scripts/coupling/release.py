@@ -1,10 +1,14 @@
-"""How creep groan depends on the pedal release, through BrakeSystem.ssp in fmpy's SSP loop.
+"""How creep groan depends on the pedal release, through BrakeSystem.ssp.
 
-Writes into --out (default results/coupling): slow-release.csv, fast-release.csv, release-map.csv,
-convergence.csv, coupling.json (every number docs/coupling.md quotes) and the figures
-release.png and release-map.png; --update-docs copies the figures to docs/figures/.
+The two release scenarios run in fmpy's SSP loop; the release map in libcosim (it has no
+first-step dropout, see docs/coupling.md); the convergence study in both.
+Writes into --out (default results/): coupled-slow-release.csv, coupled-fast-release.csv,
+coupled-release-map.csv, coupled-convergence.csv, coupling.json (every number docs/coupling.md
+quotes) and figures/coupled-release.png, figures/coupled-release-map.png. --update-docs copies
+the figures to docs/figures/ and rewrites the measured section of docs/coupling.md.
+--quick runs the two scenarios only.
 
-usage: release.py --ssp target/fmu/BrakeSystem.ssp [--out DIR] [--update-docs] [--quick]
+usage: release.py [--ssp target/fmu/BrakeSystem.ssp] [--out DIR] [--update-docs] [--quick]
 """
 from __future__ import annotations
 
@@ -54,12 +58,12 @@ def scenarios(ssp, brake):
     return runs
 
 
-def release_map(ssp, brake, times, depths):
+def release_map(unpacked, brake, times, depths):
     rows = []
     for depth in depths:
         for duration in times:
             pedal = c.release(brake, depth * c.SLIP_LINE, duration)
-            o = outcome(c.coupled(ssp, "AT", pedal, brake, STOP, STEP))
+            o = outcome(c.coupled_libcosim(unpacked, "AT", pedal, STOP, STEP))
             rows.append((duration, depth, o.transitions, o.late_transitions, o.category))
     return rows
 
@@ -147,7 +151,7 @@ def figure_map(rows, times, depths, path):
     ax.set_ylabel("end pad force / slip line")
     handles = [matplotlib.patches.Patch(color=cmap(k), label=name) for k, name in enumerate(CLASSES)]
     ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.01, 1.0))
-    ax.set_title("Stick-slip transitions in 2 s after the release starts (AT)")
+    ax.set_title("Stick-slip transitions in 2 s after the release starts (AT, libcosim)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)
@@ -156,12 +160,12 @@ def figure_map(rows, times, depths, path):
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--ssp", default=str(ROOT / "target" / "fmu" / "BrakeSystem.ssp"))
-    parser.add_argument("--out", default=str(ROOT / "results" / "coupling"))
+    parser.add_argument("--out", default=str(ROOT / "results"))
     parser.add_argument("--update-docs", action="store_true")
     parser.add_argument("--quick", action="store_true", help="the two scenarios only (main.sh)")
     args = parser.parse_args(argv)
     out = pathlib.Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    (out / "figures").mkdir(parents=True, exist_ok=True)
     ssp = pathlib.Path(args.ssp)
     hydraulic = c.hydraulic_fmu_in(ssp)
     brake = c.StaticBrake(hydraulic)
@@ -172,22 +176,24 @@ def main(argv=None):
                "step": STEP, "pedal_hold": runs["slow"][0].hold, "pedal_partial": runs["slow"][0].end}
     for name, (pedal, run) in runs.items():
         run["pedalForce"] = pedal(run["time"])
-        write_csv(out / f"{name}-release.csv", run, names)
+        write_csv(out / f"coupled-{name}-release.csv", run, names)
         numbers[name] = outcome(run).__dict__
-    figure_release(runs, out / "release.png")
-    figures = ["release.png"]
+    figure_release(runs, out / "figures" / "coupled-release.png")
+    figures = ["coupled-release.png"]
     if not args.quick:
-        rows = release_map(ssp, brake, MAP_TIMES, MAP_DEPTHS)
-        with open(out / "release-map.csv", "w") as f:
+        unpacked = pathlib.Path(c.extract(str(ssp)))
+        rows = release_map(unpacked, brake, MAP_TIMES, MAP_DEPTHS)
+        with open(out / "coupled-release-map.csv", "w") as f:
             f.write("release_time_s,end_force_over_slip_line,transitions,last_0.5s_transitions,class\n")
             f.writelines(f"{a:g},{b:g},{n},{m},{k}\n" for a, b, n, m, k in rows)
-        figure_map(rows, MAP_TIMES, MAP_DEPTHS, out / "release-map.png")
-        figures.append("release-map.png")
+        figure_map(rows, MAP_TIMES, MAP_DEPTHS, out / "figures" / "coupled-release-map.png")
+        figures.append("coupled-release-map.png")
         numbers["map"] = rows
-        unpacked = pathlib.Path(c.extract(str(ssp)))
+        fmpy_fast = c.release(brake, MAP_DEPTHS[-1] * c.SLIP_LINE, MAP_TIMES[0])
+        numbers["fmpy_fast_shallow"] = outcome(c.coupled(ssp, "AT", fmpy_fast, brake, STOP, STEP)).__dict__
         reference_slip, conv = convergence(ssp, unpacked, brake, unpacked / "resources" / "BrakeGroan.fmu",
                                            hydraulic, CONVERGENCE_STEPS, CONVERGENCE_STOP)
-        with open(out / "convergence.csv", "w") as f:
+        with open(out / "coupled-convergence.csv", "w") as f:
             f.write("master,step_s,max_force_error_N,first_slip_error_s,max_onset_slip_velocity_error_rad_s\n")
             f.writelines(f"{m},{h:g},{e:.6g},{d:.6g},{v:.6g}\n" for m, h, e, d, v in conv)
         numbers["convergence"] = {"reference_first_slip": reference_slip, "rows": conv,
@@ -197,7 +203,52 @@ def main(argv=None):
     print(json.dumps(numbers, indent=1))
     if args.update_docs:
         for name in figures:
-            shutil.copy(out / name, ROOT / "docs" / "figures" / f"coupling-{name}")
+            shutil.copy(out / "figures" / name, ROOT / "docs" / "figures" / name)
+        if not args.quick:
+            update_docs(numbers, ROOT / "docs" / "coupling.md")
+
+
+BEGIN, END = "<!-- measured: begin (scripts/coupling/release.py --update-docs) -->", "<!-- measured: end -->"
+
+
+def measured_section(n) -> str:
+    """The numbers docs/coupling.md quotes, as markdown."""
+    slow, fast, conv = n["slow"], n["fast"], n["convergence"]
+    lines = [
+        f"Held pad force {n['hold_force']:.1f} N (pedal {n['pedal_hold']:.3f} N), slow release to "
+        f"{n['partial_force']:.2f} N (pedal {n['pedal_partial']:.3f} N), slip line {n['slip_line']:.2f} N; "
+        f"fmpy SSP loop, step {n['step'] * 1e3:g} ms, transitions counted over the 2 s from the release start.",
+        "",
+        "| scenario | transitions | in the last 0.5 s | at the end | class |",
+        "|---|---|---|---|---|",
+    ]
+    for name, o in (("slow partial release (1 s)", slow), ("fast full release (50 ms)", fast)):
+        end = "sticking" if o["sticking_at_end"] else f"slipping at {o['final_slip']:.3f} rad/s"
+        lines.append(f"| {name} | {o['transitions']} | {o['late_transitions']} | {end} | {o['category']} |")
+    shallow = n["fmpy_fast_shallow"]
+    lines += ["", "Release map (libcosim, step 0.25 ms): transitions and class",
+              "", "| end force / slip line | " + " | ".join(f"{t:g} s" for t in MAP_TIMES) + " |",
+              "|---|" + "---|" * len(MAP_TIMES)]
+    for i, depth in enumerate(MAP_DEPTHS):
+        cells = n["map"][i * len(MAP_TIMES):(i + 1) * len(MAP_TIMES)]
+        lines.append(f"| {depth:g} | " + " | ".join(f"{r[2]} {r[4]}" for r in cells) + " |")
+    lines += ["", f"The same {MAP_TIMES[0]:g} s release to {MAP_DEPTHS[-1]:g} x the slip line in fmpy's loop: "
+              f"{shallow['transitions']} transitions, {shallow['category']}.",
+              "", f"Coupled against monolithic (slow release, reference breakaway at {conv['reference_first_slip']:.5f} s):",
+              "", "| master | step (s) | max pad-force error (N) | breakaway time error (s) | max slip-velocity error, first 20 ms of slip (rad/s) |",
+              "|---|---|---|---|---|"]
+    lines += [f"| {m} | {h:g} | {e:.4g} | {d:.3g} | {v:.3g} |" for m, h, e, d, v in conv["rows"]]
+    fmt = lambda xs: ", ".join(f"{x:.2f}" for x in xs)  # noqa: E731
+    lines += ["", f"Observed orders between successive steps (fmpy, then libcosim): pad force {fmt(conv['force_order'])}; "
+              f"breakaway time {fmt(conv['first_slip_order'])}; onset slip velocity {fmt(conv['onset_slip_order'])}."]
+    return "\n".join(lines)
+
+
+def update_docs(numbers, path):
+    text = path.read_text()
+    head, rest = text.split(BEGIN)
+    _, tail = rest.split(END)
+    path.write_text(head + BEGIN + "\n" + measured_section(numbers) + "\n" + END + tail)
 
 
 if __name__ == "__main__":
