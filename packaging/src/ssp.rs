@@ -4,10 +4,11 @@
 //!
 //! Archive layout (docs/coupling.md explains who reads what):
 //! - `SystemStructure.ssd`: system inputs and outputs, both components, every connection (fmpy,
-//!   fmu-manipulation-toolbox, OMSimulator).
+//!   fmu-manipulation-toolbox).
 //! - `DirectAT.ssd`, `DirectMT.ssd`: the components and their one connection, no system
-//!   connectors, each component bound to a parameter set (libcosim: it refuses connections that
-//!   do not start at a component and reads only component-level parameter bindings).
+//!   connectors, BrakeGroan bound to the vehicle's parameter set at component level (libcosim: it
+//!   refuses connections that do not start at a component and reads only component-level
+//!   parameter bindings).
 //! - `resources/AT.ssv`, `resources/MT.ssv`: the vehicles, names `BrakeGroan.Jd`, ... (bound at
 //!   system level, the form fmpy's SSP loop applies by name prefix).
 //! - `resources/BrakeGroan-AT.ssv`, `resources/BrakeGroan-MT.ssv`: the same values with the
@@ -516,4 +517,63 @@ pub fn write_brake_system(dir: &Path) -> Result<Option<PathBuf>, String> {
     zip.finish()
         .map_err(|e| format!("{}: {e}", out.display()))?;
     Ok(Some(out))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const HYDRAULICS: &str = r#"<fmiModelDescription><UnitDefinitions>
+        <Unit name="N"><BaseUnit kg="1" m="1" s="-2"/></Unit><Unit name="bar"/></UnitDefinitions>
+        <ModelVariables>
+        <ScalarVariable name="pedalForce" causality="input"><Real unit="N" start="0"/></ScalarVariable>
+        <ScalarVariable name="brakeNormalForce" causality="output"><Real unit="N"/></ScalarVariable>
+        <ScalarVariable name="caliperPressure" causality="output"><Real unit="bar"/></ScalarVariable>
+        <ScalarVariable name="masterCylinderPressure" causality="output"><Real/></ScalarVariable>
+        <ScalarVariable name="travel"><Real unit="m"/></ScalarVariable>
+        </ModelVariables></fmiModelDescription>"#;
+
+    fn fmu(name: &'static str, xml: &str) -> Fmu {
+        let (variables, units) = parse_model_description(xml).expect("valid XML");
+        Fmu {
+            name,
+            bytes: Vec::new(),
+            variables,
+            units,
+        }
+    }
+
+    #[test]
+    fn reads_causality_type_unit_and_base_units() {
+        let f = fmu(HYDRAULIC_BRAKE, HYDRAULICS);
+        let travel = &f.variables[4];
+        assert_eq!((travel.causality.as_str(), travel.kind.as_str()), ("local", "Real"));
+        assert_eq!(f.units[0].base.as_ref().map(Vec::len), Some(3));
+        assert_eq!(f.units[1].base, None, "bar declares no BaseUnit");
+        assert_eq!(f.connectors().count(), 4, "locals are no connectors");
+    }
+
+    #[test]
+    fn a_variable_without_type_element_is_refused_by_name() {
+        let xml = r#"<ModelVariables><ScalarVariable name="x" causality="output"/></ModelVariables>"#;
+        let error = parse_model_description(xml).unwrap_err();
+        assert!(error.contains("variable x"), "{error}");
+    }
+
+    #[test]
+    fn units_without_base_units_are_left_out_and_not_referenced() {
+        let f = fmu(HYDRAULIC_BRAKE, HYDRAULICS);
+        let units = used_units(std::slice::from_ref(&f));
+        assert_eq!(units.iter().map(|u| u.name.as_str()).collect::<Vec<_>>(), ["N"]);
+        let mut out = String::new();
+        connector(&mut out, "", "p", "output", &f.variables[2], &units);
+        assert_eq!(out.trim(), r#"<ssd:Connector name="p" kind="output"><ssc:Real/></ssd:Connector>"#);
+    }
+
+    #[test]
+    fn a_missing_system_port_is_named() {
+        let groan = fmu(BRAKE_GROAN, HYDRAULICS);
+        let error = system_structure(&[fmu(HYDRAULIC_BRAKE, HYDRAULICS), groan]).unwrap_err();
+        assert_eq!(error, "BrakeGroan.fmu has no input named driveTorque");
+    }
 }
