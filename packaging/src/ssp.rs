@@ -547,7 +547,10 @@ mod tests {
     fn reads_causality_type_unit_and_base_units() {
         let f = fmu(HYDRAULIC_BRAKE, HYDRAULICS);
         let travel = &f.variables[4];
-        assert_eq!((travel.causality.as_str(), travel.kind.as_str()), ("local", "Real"));
+        assert_eq!(
+            (travel.causality.as_str(), travel.kind.as_str()),
+            ("local", "Real")
+        );
         assert_eq!(f.units[0].base.as_ref().map(Vec::len), Some(3));
         assert_eq!(f.units[1].base, None, "bar declares no BaseUnit");
         assert_eq!(f.connectors().count(), 4, "locals are no connectors");
@@ -555,7 +558,8 @@ mod tests {
 
     #[test]
     fn a_variable_without_type_element_is_refused_by_name() {
-        let xml = r#"<ModelVariables><ScalarVariable name="x" causality="output"/></ModelVariables>"#;
+        let xml =
+            r#"<ModelVariables><ScalarVariable name="x" causality="output"/></ModelVariables>"#;
         let error = parse_model_description(xml).unwrap_err();
         assert!(error.contains("variable x"), "{error}");
     }
@@ -564,10 +568,16 @@ mod tests {
     fn units_without_base_units_are_left_out_and_not_referenced() {
         let f = fmu(HYDRAULIC_BRAKE, HYDRAULICS);
         let units = used_units(std::slice::from_ref(&f));
-        assert_eq!(units.iter().map(|u| u.name.as_str()).collect::<Vec<_>>(), ["N"]);
+        assert_eq!(
+            units.iter().map(|u| u.name.as_str()).collect::<Vec<_>>(),
+            ["N"]
+        );
         let mut out = String::new();
         connector(&mut out, "", "p", "output", &f.variables[2], &units);
-        assert_eq!(out.trim(), r#"<ssd:Connector name="p" kind="output"><ssc:Real/></ssd:Connector>"#);
+        assert_eq!(
+            out.trim(),
+            r#"<ssd:Connector name="p" kind="output"><ssc:Real/></ssd:Connector>"#
+        );
     }
 
     #[test]
