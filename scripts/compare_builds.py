@@ -5,7 +5,7 @@ Used to check that the portable library (glibc 2.17 baseline, cargo-zigbuild) co
 library built against the host's glibc computes:
 
     cargo run --release -p packaging                       # portable: target/fmu/BrakeGroan.fmu
-    cargo run --release -p packaging -- --host-glibc --out target/fmu-host/BrakeGroan.fmu
+    cargo run --release -p packaging -- --host-glibc --out-dir target/fmu-host
     .venv/bin/python scripts/compare_builds.py target/fmu/BrakeGroan.fmu target/fmu-host/BrakeGroan.fmu
 """
 from __future__ import annotations
