@@ -3,7 +3,8 @@
 # creep-groan scenarios through fmpy and writes into results/ (or --out DIR):
 #   AT.csv, MT.csv (time, every output, brakeNormalForce), AT-events.csv, MT-events.csv,
 #   AT-brake-acceleration.wav (48 kHz, 16-bit) with its scale in AT-brake-acceleration.json,
-#   figures/*.png and validation.md.
+#   figures/*.png and validation.md; with BrakeSystem.ssp also coupled-{slow,fast}-release.csv
+#   and figures/coupled-release.png.
 # --update-docs also copies the figures to docs/figures/ and the report to docs/validation.md,
 # and redraws the model schematic packaging/model.png.
 # BRAKEGROAN_FMU=path uses that FMU instead of building one.
@@ -49,6 +50,14 @@ done
 
 echo "== paper scenarios (fmpy)"
 "$python" scripts/paper/run.py --fmu "$fmu" --out "$out" "${update[@]}"
+
+echo "== coupled slow pedal release (BrakeSystem.ssp through fmpy)"
+ssp="$(dirname "$fmu")/BrakeSystem.ssp"
+if [[ -f "$ssp" ]]; then
+  "$python" scripts/coupling/release.py --quick --ssp "$ssp" --out "$out" "${update[@]}"
+else
+  echo "no $ssp: packaging writes it once HydraulicBrake.fmu is built"
+fi
 
 echo "== validation report"
 "$python" scripts/paper/report.py --results "$out" --output "$out/validation.md"

@@ -9,9 +9,13 @@
 //! which `scripts/python-env.sh` installs into `.venv/`. Without it (or with `--host-glibc`)
 //! they are built against this machine's glibc, with a warning.
 //!
+//! Then, with both FMUs packed, it writes `BrakeSystem.ssp` beside them (ssp.rs).
+//!
 //! `cargo run --release -p packaging [-- --out-dir DIR] [--host-glibc]`
 
 mod pages;
+
+mod ssp;
 
 use quick_xml::events::Event;
 use quick_xml::{Reader, XmlVersion};
@@ -399,10 +403,12 @@ fn run() -> Result<Vec<PathBuf>, String> {
     let packages: Vec<&str> = MODELS.iter().map(|m| m.package).collect();
     let library = build_libraries(&root, &packages, host_glibc_only)?;
     std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    MODELS
+    let paths = MODELS
         .iter()
         .map(|m| pack(m, &root, &library, &dir))
-        .collect()
+        .collect::<Result<Vec<_>, _>>()?;
+    ssp::write_brake_system(&dir)?;
+    Ok(paths)
 }
 
 fn main() -> ExitCode {
