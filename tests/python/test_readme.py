@@ -113,6 +113,8 @@ def test_every_shell_command_runs_or_exists_with_its_options(fmu_path, tmp_path)
         runnable = command.replace(FMU_IN_README, "\0").replace(
             FMU_IN_README[:-4], shlex.quote(str(tmp_path / "unpacked"))).replace(
             "\0", shlex.quote(fmu_path))
+        # What a command writes into the working directory goes to the temporary one instead.
+        runnable = runnable.replace("--ssv MT.ssv", "--ssv " + shlex.quote(str(tmp_path / "MT.ssv")))
         run = subprocess.run(runnable, shell=True, cwd=ROOT, capture_output=True, text=True,
                              timeout=600)
         assert run.returncode == 0, (command, run.stdout[-2000:], run.stderr[-2000:])
