@@ -21,6 +21,7 @@ pub use integrator::{Integrator, MAX_PIECES_PER_STEP, MAX_SWITCHES_PER_PIECE, Mo
 pub use load_ramp::LoadRamp;
 pub use switch::{SolverError, Switch, SwitchKind};
 
+#[cfg(test)]
 pub(crate) use integrator::{breakaway_watch, sticking_energy};
 pub(crate) use piece::{Dynamics, Piece};
 pub(crate) use products::{Response, dot, mat_vec, same_bits};
