@@ -373,7 +373,10 @@ impl Model for BrakeGroanModel {
             *md::real_slot(&mut inputs, &mut parameters, vr)
                 .ok_or_else(|| format!("the state names unknown value reference {vr}"))? = value;
         }
-        if payload.motion.is_some() {
+        // The parameters in use were validated when they were set: the usual save-and-retry of
+        // a master skips the validation (its eigenvalue check allocates).
+        let in_use = self.integrator.is_some() && parameters == self.parameters;
+        if payload.motion.is_some() && !in_use {
             parameters
                 .validate()
                 .map_err(|e| format!("the state's {e}"))?;
@@ -436,6 +439,14 @@ impl Model for BrakeGroanModel {
         }
         if !state.iter().all(|v| v.is_finite()) {
             return Err("non-finite value");
+        }
+        // Sticking rotor and pad share one speed exactly (the solver keeps them so): a state
+        // that says otherwise was never saved by this FMU.
+        if has_motion
+            && contact == Contact::Sticking
+            && state[physics::index::ROTOR_SPEED] != state[physics::index::BRAKE_SPEED]
+        {
+            return Err("sticking, but rotor and brake speeds differ");
         }
         Ok(Payload {
             motion: has_motion.then_some(Motion {
