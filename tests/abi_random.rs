@@ -99,7 +99,7 @@ impl Entropy<'_> {
     }
 }
 
-/// The fields of a serialized state (format version 1, see fmi-layer/src/state.rs) that the
+/// The fields of a serialized state (format version 2, see fmi-layer/src/state.rs) that the
 /// driver looks at; `None` if the bytes are too short.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Decoded {
@@ -122,7 +122,7 @@ pub fn decode(bytes: &[u8]) -> Option<Decoded> {
     let phase = *bytes.get(at)?;
     let c = at + 1 + 8 + 9 + 16;
     let clock_steps = u64::from_le_bytes(bytes.get(c..c + 8)?.try_into().ok()?);
-    at += 1 + 8 + 9 + 24;
+    at += 1 + 8 + 9 + 32;
     let n = u16::from_le_bytes(bytes.get(at..at + 2)?.try_into().ok()?) as usize;
     at += 2;
     let f = |k: usize| {
@@ -479,7 +479,8 @@ impl Driver {
                 logging_on,
             )
         };
-        let name_valid = !null_name && !name.is_empty() && name.to_str().is_ok();
+        // A name that is not UTF-8 is taken lossily.
+        let name_valid = !null_name && !name.is_empty();
         let valid = name_valid && fmu_type == 1 && guid == Some(GUID_OK) && callbacks_kind != 2;
         assert_eq!(
             !c.is_null(),

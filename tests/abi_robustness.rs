@@ -16,7 +16,6 @@ mod common;
 
 use brakegroan::model_description::vr;
 use brakegroan::physics::{self, Parameters};
-use brakegroan::solver::MAX_SWITCHES_PER_PIECE;
 use common::alloc::retained_by;
 use common::*;
 use std::ffi::{CStr, c_char, c_int, c_void};
@@ -896,7 +895,7 @@ fn negative_brake_force_acts_as_zero_and_warns_once() {
 // Extreme but finite inputs, steps and chattering.
 
 /// Runs `steps` steps of `h` under constant inputs; every step must end with fmi2OK and finite
-/// outputs, or with fmi2Error and a message. Returns (time taken, status of the last step).
+/// outputs, or with fmi2Discard and a message. Returns (time taken, status of the last step).
 fn timed_run(inputs: [f64; 3], h: f64, steps: usize) -> (Duration, c_int, Vec<f64>) {
     let fmu = Fmu::running(inputs);
     fmu.take_messages();
@@ -907,7 +906,7 @@ fn timed_run(inputs: [f64; 3], h: f64, steps: usize) -> (Duration, c_int, Vec<f6
         // The master's time as start + k h (what the FMU's clock counts too).
         status = fmu.step(k as f64 * h, h);
         if status != OK {
-            assert_eq!(status, ERROR, "{inputs:?}, h = {h}: {:?}", fmu.messages());
+            assert_eq!(status, DISCARD, "{inputs:?}, h = {h}: {:?}", fmu.messages());
             assert!(!fmu.messages().is_empty());
             break;
         }
@@ -997,68 +996,26 @@ fn a_step_after_many_tiny_steps_still_meets_the_clock() {
     }
 }
 
+/// mu_s = mu_k = 0.4 with the brake below the slip line (1600 N) and slow releases: the
+/// pad stopped and broke away again without end (Zeno) and the earlier solver refused the
+/// step beyond its switch bound (at t = 0.0733 s for the first). With equal coefficients the
+/// pad now holds at zero slip (a tie holds), so each release runs its 0.1 s to the end with
+/// finite outputs. (What a step that cannot be done returns: abi_hostile.rs.)
 #[test]
-fn chattering_ends_the_step_with_an_error_and_the_instance_recovers() {
-    // mu_s = mu_k = 0.4 with the brake below the slip line (1600 N): slipping; the pad stops
-    // and breaks away again without end (Zeno). Whether and when the switches pile up beyond
-    // the bound depends on rounding, so several slow brake releases are tried (found with a
-    // seeded search; the first chatters at t = 0.0733 s with the solver of this writing).
+fn equal_coefficient_releases_that_chattered_run_to_the_end() {
     let h = 1e-4;
-    let started = Instant::now();
-    let mut found = None;
     for (ratio, slope) in [
         (0.994_643_128, -8.322_689),
         (1.001_238_281, -42.447_636),
         (1.002_053_169, -12.085_295),
-        (1.006_311_806, -31.339_787),
-        (1.008_092_650, -26.058_194),
-        (0.992_434_617, -47.783_234),
     ] {
         let force = move |t: f64| ratio * slip_line() + slope * t;
         let fmu = Fmu::running_with([force(0.0), 76.8, 0.0], &[(vr::MU_S, 0.4)]);
-        let mut saved = null_mut();
-        let mut refused = None;
         for k in 0..1000 {
-            unsafe { fmu.ok(fmi::fmi2GetFMUstate(fmu.c, &mut saved)) };
             fmu.ok(fmu.set(&[vr::BRAKE_NORMAL_FORCE], &[force(k as f64 * h)]));
-            let s = fmu.step(k as f64 * h, h);
-            if s != OK {
-                refused = Some((k, s));
-                break;
-            }
+            fmu.ok(fmu.step(k as f64 * h, h));
         }
-        if let Some((k, s)) = refused {
-            found = Some((fmu, saved, k, s));
-            break;
-        }
-        unsafe { fmu.ok(fmi::fmi2FreeFMUstate(fmu.c, &mut saved)) };
-    }
-    let took = started.elapsed();
-    let (fmu, mut saved, k, status) =
-        found.expect("none of the mu_s = mu_k releases chatters within 0.1 s: find another");
-    println!(
-        "chattering refused at step {k} (t = {} s) after {took:?}",
-        k as f64 * h
-    );
-    let bound = MAX_SWITCHES_PER_PIECE.to_string();
-    assert_refused(&fmu, status, "chattering", &["chattering", &bound]);
-    // fmi2Error: no more steps, no fmi2Terminate; fmi2SetFMUstate to an earlier state works.
-    let s = fmu.step(k as f64 * h, h);
-    assert_refused(&fmu, s, "step after Error", &[]);
-    let s = unsafe { fmi::fmi2Terminate(fmu.c) };
-    assert_refused(&fmu, s, "Terminate after Error", &[]);
-    unsafe {
-        fmu.ok(fmi::fmi2SetFMUstate(fmu.c, saved));
-        fmu.ok(fmi::fmi2SetReal(
-            fmu.c,
-            [vr::MU_S].as_ptr(),
-            1,
-            [0.6].as_ptr(),
-        ));
-        fmu.ok(fmu.step(k as f64 * h, h));
-        fmu.ok(fmi::fmi2FreeFMUstate(fmu.c, &mut saved));
-        // fmi2Reset also gets out of Error.
-        fmu.ok(fmi::fmi2Reset(fmu.c));
+        assert!(fmu.get(&OUTPUTS).iter().all(|v| v.is_finite()));
     }
 }
 
@@ -1255,7 +1212,7 @@ impl Fmu {
 /// parameter (kt = 1e81: ~1e38 pieces for 1e-4 s) the piece count saturated at usize::MAX and
 /// `MAX_SWITCHES_PER_PIECE * (pieces + 1)` overflowed: a debug build panicked ("attempt to add
 /// with overflow", caught: fmi2Fatal), a release build wrapped and looped over usize::MAX
-/// pieces. Now the step is refused with fmi2Error.
+/// pieces. Now the step is not done: fmi2Discard.
 #[test]
 fn stiff_but_valid_parameters_step_in_bounded_time() {
     let (status, messages) = within(Duration::from_secs(20), "DoStep with kt = 1e81", || {
@@ -1267,7 +1224,7 @@ fn stiff_but_valid_parameters_step_in_bounded_time() {
         (s, fmu.take_messages())
     });
     assert!(
-        status == OK || status == ERROR,
+        status == OK || status == DISCARD,
         "kt = 1e81: status {status} (fmi2Fatal = {FATAL}), {messages:?}"
     );
 }
@@ -1276,14 +1233,14 @@ fn stiff_but_valid_parameters_step_in_bounded_time() {
 /// limit stepped "successfully" to non-finite outputs. With driveTorque = f64::MAX the state
 /// stays finite for hundreds of 10 ms steps, but the accelerations computed from it overflow:
 /// fmi2DoStep returned fmi2OK and fmi2GetReal +-inf at once and NaN (driveAcceleration) from
-/// the 6th step. Now the step ends in fmi2Error.
+/// the 6th step. Now the step ends in fmi2Discard (not done; state kept at its start).
 #[test]
 fn near_overflow_inputs_never_step_ok_to_nan() {
     let fmu = Fmu::running([1161.9, f64::MAX, 0.0]);
     for k in 0..10 {
         let s = fmu.step(k as f64 * 1e-2, 1e-2);
         if s != OK {
-            assert_eq!(s, ERROR);
+            assert_eq!(s, DISCARD);
             return;
         }
         let out = fmu.get(&OUTPUTS);
@@ -1475,15 +1432,7 @@ fn deserialize_refuses_states_the_fmu_never_saves() {
         bytes[offset..offset + value.len()].copy_from_slice(value);
         fix_crc(&mut bytes);
         let target = Fmu::new();
-        let mut s = null_mut();
-        let status = unsafe {
-            fmi::fmi2DeSerializeFMUstate(
-                target.c,
-                bytes.as_ptr() as *const c_char,
-                bytes.len(),
-                &mut s,
-            )
-        };
+        let (status, mut s) = target.deserialize(&bytes);
         if status == OK {
             let restored = unsafe { fmi::fmi2SetFMUstate(target.c, s) };
             // Step from the restored time (fmi2LastSuccessfulTime; 0 where not available).

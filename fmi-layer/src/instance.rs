@@ -4,7 +4,7 @@
 //! refusal is logged here with a message that names the call.
 
 use crate::description::{Causality, ModelDescription, Variability, VariableKind};
-use crate::log::{Category, LogFilter, Logger, Silent, Status};
+use crate::log::{Category, CategoryRefusal, LogFilter, Logger, Silent, Status};
 use crate::model::{EventSink, Flow, Model, SetReals, StepError};
 use crate::state::FmuState;
 
@@ -45,16 +45,21 @@ impl Phase {
 }
 
 /// Communication points agree when they differ by less than this fraction of the step (plus a
-/// few ulps): masters compute their time as `start + n h` or by summing steps.
+/// few ulps).
 const TIME_TOLERANCE: f64 = 1e-6;
 
 /// Time as `base + steps * step`: exact for a constant step, rebased when the step changes, so
-/// it never accumulates rounding over a run.
+/// it never accumulates rounding over a run. Masters compute their time either way: as
+/// `start + n h`, or by adding up their steps (`t += h`), which drifts from `n h` by rounding
+/// (0.18 h after 1e8 steps of 1e-5 s). The clock adds up the steps too, exactly as such a
+/// master does, and accepts a communication point that agrees with either.
 #[derive(Clone, Copy, Debug, PartialEq)]
 struct Clock {
     base: f64,
     step: f64,
     steps: u64,
+    /// `start + h1 + h2 + ...` added up in floating point, step by step.
+    summed: f64,
 }
 
 impl Clock {
@@ -63,7 +68,14 @@ impl Clock {
             base: start,
             step: 0.0,
             steps: 0,
+            summed: start,
         }
+    }
+
+    /// Whether `t` is this clock's current time for a step `h`, as `start + n h` or as the sum.
+    #[inline]
+    fn is_now(&self, now: f64, t: f64, h: f64) -> bool {
+        Clock::matches(now, t, h) || Clock::matches(self.summed, t, h)
     }
 
     #[inline]
@@ -78,9 +90,11 @@ impl Clock {
                 base: self.now(),
                 step: h,
                 steps: 0,
+                summed: self.summed,
             };
         }
         self.steps += 1;
+        self.summed += h;
     }
 
     /// Whether `t` names the same instant as `now` for a step `h`.
@@ -179,6 +193,17 @@ impl<M: Model> Instance<M> {
         Status::Error
     }
 
+    /// Logs a warning about `call` and returns [`Status::Discard`].
+    #[cold]
+    pub fn discard(&self, call: &str, message: &str) -> Status {
+        self.log(
+            Status::Discard,
+            Category::StatusWarning,
+            &format!("{}{call}: {message}", self.api),
+        );
+        Status::Discard
+    }
+
     /// A panic or other unrecoverable failure: the instance can only be freed.
     #[cold]
     pub fn fail(&mut self, call: &str, message: &str) -> Status {
@@ -202,10 +227,24 @@ impl<M: Model> Instance<M> {
     }
 
     pub fn set_debug_logging(&mut self, logging_on: bool, categories: &[&str]) -> Status {
+        self.set_debug_logging_each(logging_on, categories.iter().map(|&c| Some(c)))
+    }
+
+    /// `categories`: the importer's names in order, `None` for one that is NULL or not UTF-8;
+    /// read up to the first refused one.
+    pub fn set_debug_logging_each<'a>(
+        &mut self,
+        logging_on: bool,
+        categories: impl IntoIterator<Item = Option<&'a str>>,
+    ) -> Status {
         let declared = self.description().log_categories;
         match self.filter.set(logging_on, categories, declared) {
             Ok(()) => Status::Ok,
-            Err(name) => self.refuse(
+            Err(CategoryRefusal::Unreadable(k)) => self.refuse(
+                "SetDebugLogging",
+                &format!("categories[{k}] is NULL or not UTF-8; logging unchanged"),
+            ),
+            Err(CategoryRefusal::Unknown(name)) => self.refuse(
                 "SetDebugLogging",
                 &format!(
                     "unknown log category \"{name}\" (declared: {})",
@@ -441,7 +480,7 @@ impl<M: Model> Instance<M> {
             );
         }
         let now = self.clock.now();
-        if !t.is_finite() || !Clock::matches(now, t, h) {
+        if !t.is_finite() || !self.clock.is_now(now, t, h) {
             return self.refuse(
                 CALL,
                 &format!("currentCommunicationPoint {t} is not the FMU's current time {now}"),
@@ -480,12 +519,12 @@ impl<M: Model> Instance<M> {
                 self.clock.advance(h);
                 Status::Ok
             }
+            // FMI 2.0 section 4.2.3: fmi2Discard, the step was not computed; the state is
+            // that of the step's start, fmi2LastSuccessfulTime says so. The master may retry
+            // from there with a smaller step (or restore an FMU state, or terminate).
             Err(StepError::Failed(e)) => {
-                self.phase = Phase::Error;
-                self.refuse(
-                    CALL,
-                    &format!("step from t = {now} by {h} s failed: {e}; state kept at t = {now}"),
-                )
+                self.phase = Phase::StepFailed;
+                self.discard(CALL, &format!("step from t = {now} by {h} s not done: {e}; state kept at t = {now} (fmi2LastSuccessfulTime): retry with a smaller step"))
             }
             Err(StepError::Fatal(e)) => self.fail(CALL, &e),
         }
@@ -597,7 +636,12 @@ impl<M: Model> Instance<M> {
             phase: self.phase,
             start_time: self.start_time,
             stop_time: self.stop_time,
-            clock: (self.clock.base, self.clock.step, self.clock.steps),
+            clock: (
+                self.clock.base,
+                self.clock.step,
+                self.clock.steps,
+                self.clock.summed,
+            ),
             reals: self
                 .description()
                 .settable_reals()
@@ -617,22 +661,28 @@ impl<M: Model> Instance<M> {
 
     /// `SetFMUstate`: back to a snapshot of this model (checked when it was read).
     pub fn restore(&mut self, state: &FmuState<M::Payload>) -> Status {
-        const CALL: &str = "SetFMUstate";
+        match self.try_restore(state) {
+            Ok(()) => Status::Ok,
+            Err(e) => self.refuse("SetFMUstate", &e),
+        }
+    }
+
+    /// Whether `state` restores (into a fresh instance): what `SetFMUstate` would refuse.
+    pub fn restorable(state: &FmuState<M::Payload>) -> Result<(), String> {
+        Instance::<M>::new("", Box::new(Silent), false).try_restore(state)
+    }
+
+    fn try_restore(&mut self, state: &FmuState<M::Payload>) -> Result<(), String> {
         let d = self.description();
         for &(vr, _, _) in &state.reals {
             let settable = d
                 .variable(vr)
                 .is_some_and(|v| v.kind == VariableKind::Real && v.causality != Causality::Output);
             if !settable {
-                return self.refuse(
-                    CALL,
-                    &format!("the state names unknown value reference {vr}"),
-                );
+                return Err(format!("the state names unknown value reference {vr}"));
             }
         }
-        if let Err(e) = self.model.restore(&state.reals, &state.payload) {
-            return self.refuse(CALL, &e);
-        }
+        self.model.restore(&state.reals, &state.payload)?;
         for &(vr, _, slope) in &state.reals {
             if let Some(v) = d.variable(vr).filter(|v| v.causality == Causality::Input) {
                 self.input_slopes[v.slot as usize] = slope;
@@ -641,9 +691,14 @@ impl<M: Model> Instance<M> {
         self.phase = state.phase;
         self.start_time = state.start_time;
         self.stop_time = state.stop_time;
-        let (base, step, steps) = state.clock;
-        self.clock = Clock { base, step, steps };
-        Status::Ok
+        let (base, step, steps, summed) = state.clock;
+        self.clock = Clock {
+            base,
+            step,
+            steps,
+            summed,
+        };
+        Ok(())
     }
 
     /// `LastSuccessfulTime`: the time of the last completed step.
@@ -807,6 +862,35 @@ mod tests {
         assert_eq!(i.get_real(&[1], &mut y), Status::Ok);
         assert_eq!(y[0], 2.0 * 0.1);
         assert_eq!(i.time(), 0.1);
+    }
+
+    /// A master that adds up its steps (`t += h`) drifts from `n h` by rounding: 0.18 h after
+    /// 1e8 steps of 1e-5 s, far beyond the tolerance (the plain tolerance refused such a master
+    /// from step 368,583 at h = 1e-4). Every one of its 1e8 communication points is accepted,
+    /// and a point a whole step away never is.
+    #[test]
+    fn a_master_adding_up_its_steps_is_accepted_for_1e8_steps() {
+        for h in [1e-4, 1e-5] {
+            let mut clock = Clock::at(0.0);
+            let mut t = 0.0f64;
+            let mut worst_drift = 0.0f64;
+            for n in 0..100_000_000u64 {
+                let now = clock.now();
+                assert!(
+                    clock.is_now(now, t, h),
+                    "h = {h}, step {n}: t = {t}, now {now}"
+                );
+                if n % 1_000_000 == 0 {
+                    assert!(!clock.is_now(now, t + h, h), "h = {h}, step {n}");
+                }
+                worst_drift = worst_drift.max((t - now).abs());
+                clock.advance(h);
+                t += h;
+            }
+            // The drift is real: the rule without the sum would refuse (independent of the
+            // clock: the summed times against n h).
+            assert!(worst_drift > 0.1 * h, "h = {h}: drift {worst_drift}");
+        }
     }
 
     #[test]

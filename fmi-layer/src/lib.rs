@@ -29,6 +29,6 @@ pub use description::{
     VariableKind,
 };
 pub use instance::{Instance, Phase};
-pub use log::{Category, LogFilter, Logger, Silent, Status};
+pub use log::{Category, CategoryRefusal, LogFilter, Logger, Silent, Status};
 pub use model::{EventSink, Flow, Model, SetReals, StepError};
 pub use state::{FmuState, Reader, SnapshotError};

@@ -64,6 +64,15 @@ pub struct LogFilter {
 
 const ALL: u8 = 0b111;
 
+/// Why [`LogFilter::set`] refused a list of categories.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum CategoryRefusal<'a> {
+    /// The entry at this index is NULL or not UTF-8.
+    Unreadable(usize),
+    /// A name the XML does not declare.
+    Unknown(&'a str),
+}
+
 impl LogFilter {
     pub fn new(logging_on: bool) -> Self {
         LogFilter {
@@ -72,18 +81,22 @@ impl LogFilter {
         }
     }
 
-    /// `fmi2SetDebugLogging`: an empty list selects every category. Names the XML does not
-    /// declare (in `declared`) are refused (returned) and nothing changes.
+    /// `fmi2SetDebugLogging`: an empty list selects every category. An unreadable name
+    /// (`None`) or one the XML does not declare (in `declared`) is refused, the names after
+    /// it are not read, and nothing changes.
     pub fn set<'a>(
         &mut self,
         logging_on: bool,
-        categories: &[&'a str],
+        categories: impl IntoIterator<Item = Option<&'a str>>,
         declared: &[(&str, &str)],
-    ) -> Result<(), &'a str> {
-        let mut enabled = if categories.is_empty() { ALL } else { 0 };
-        for &name in categories {
+    ) -> Result<(), CategoryRefusal<'a>> {
+        let mut enabled = 0;
+        let mut any = false;
+        for (k, name) in categories.into_iter().enumerate() {
+            let name = name.ok_or(CategoryRefusal::Unreadable(k))?;
+            any = true;
             if !declared.iter().any(|(n, _)| *n == name) {
-                return Err(name);
+                return Err(CategoryRefusal::Unknown(name));
             }
             enabled |= match name {
                 LOG_ALL => ALL,
@@ -96,7 +109,7 @@ impl LogFilter {
         }
         *self = LogFilter {
             logging_on,
-            enabled,
+            enabled: if any { enabled } else { ALL },
         };
         Ok(())
     }
@@ -123,19 +136,33 @@ mod tests {
         let mut f = LogFilter::new(false);
         assert!(!f.passes(Status::Ok, Category::Events));
         assert!(f.passes(Status::Error, Category::StatusError));
-        f.set(true, &["logStatusError"], DECLARED).unwrap();
+        f.set(true, [Some("logStatusError")], DECLARED).unwrap();
         assert!(!f.passes(Status::Ok, Category::Events));
-        f.set(true, &["logEvents"], DECLARED).unwrap();
+        f.set(true, [Some("logEvents")], DECLARED).unwrap();
         assert!(f.passes(Status::Ok, Category::Events));
         assert_eq!(
-            f.set(true, &["logEvents", "nonsense"], DECLARED),
-            Err("nonsense")
+            f.set(true, [Some("logEvents"), Some("nonsense")], DECLARED),
+            Err(CategoryRefusal::Unknown("nonsense"))
         );
         assert!(
             f.passes(Status::Ok, Category::Events),
             "a refused call changes nothing"
         );
         // Only the XML's names count (FMI 2.0 section 2.1.5: categories are the XML's).
-        assert_eq!(f.set(true, &["logAll"], &DECLARED[..3]), Err("logAll"));
+        assert_eq!(
+            f.set(true, [Some("logAll")], &DECLARED[..3]),
+            Err(CategoryRefusal::Unknown("logAll"))
+        );
+        // An unreadable entry stops the reading there; nothing after it is looked at.
+        let mut read = 0;
+        let names = [Some("logEvents"), None, Some("nonsense")]
+            .into_iter()
+            .inspect(|_| read += 1);
+        assert_eq!(
+            f.set(false, names, DECLARED),
+            Err(CategoryRefusal::Unreadable(1))
+        );
+        assert_eq!(read, 2);
+        assert!(f.passes(Status::Ok, Category::Events), "refused: unchanged");
     }
 }

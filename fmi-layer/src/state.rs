@@ -1,6 +1,6 @@
 //! FMU states: the layer's envelope around a model's payload, and its explicit byte format.
 //!
-//! Layout (all little-endian), format version 1:
+//! Layout (all little-endian), format version 2:
 //! ```text
 //! magic (the model's STATE_MAGIC)  4 bytes
 //! format version u16               2
@@ -10,7 +10,7 @@
 //! phase u8                         1   (bit number of the phase)
 //! start time f64                   8
 //! stop time flag u8 + f64          9
-//! clock: base f64, step f64, steps u64   24
+//! clock: base f64, step f64, steps u64, summed steps f64   32
 //! settable Real count u16, then per settable Real in XML order:
 //!     value reference u32, value f64, first time derivative f64 (0 for parameters)
 //! model payload                    the rest (Model::write_payload)
@@ -21,7 +21,8 @@
 use crate::instance::Phase;
 use crate::model::Model;
 
-const VERSION: u16 = 1;
+/// 2: the clock holds the steps' floating-point sum (version 1 did not).
+const VERSION: u16 = 2;
 const HEADER: usize = 12;
 const TRAILER: usize = 4;
 
@@ -31,8 +32,8 @@ pub struct FmuState<P> {
     pub phase: Phase,
     pub start_time: f64,
     pub stop_time: Option<f64>,
-    /// The clock: base time, step, steps since the base.
-    pub clock: (f64, f64, u64),
+    /// The clock: base time, step, steps since the base, the steps added up from the start.
+    pub clock: (f64, f64, u64, f64),
     /// Every settable Real: (value reference, value, first time derivative).
     pub reals: Vec<(u32, f64, f64)>,
     pub payload: P,
@@ -112,6 +113,7 @@ impl<P> FmuState<P> {
         p.extend_from_slice(&self.clock.0.to_le_bytes());
         p.extend_from_slice(&self.clock.1.to_le_bytes());
         p.extend_from_slice(&self.clock.2.to_le_bytes());
+        p.extend_from_slice(&self.clock.3.to_le_bytes());
         p.extend_from_slice(&(self.reals.len() as u16).to_le_bytes());
         for (vr, value, derivative) in &self.reals {
             p.extend_from_slice(&vr.to_le_bytes());
@@ -163,7 +165,7 @@ impl<P> FmuState<P> {
         let start_time = r.f64()?;
         let stop_defined = r.flag()?;
         let stop = r.f64()?;
-        let clock = (r.f64()?, r.f64()?, r.u64()?);
+        let clock = (r.f64()?, r.f64()?, r.u64()?, r.f64()?);
         let count = r.u16()? as usize;
         let mut reals = Vec::with_capacity(count.min(r.0.len() / 20));
         for _ in 0..count {
@@ -190,7 +192,7 @@ impl<P> FmuState<P> {
         if !r.0.is_empty() {
             return Err(SnapshotError::Malformed("trailing bytes"));
         }
-        let finite = [start_time, stop, clock.0, clock.1]
+        let finite = [start_time, stop, clock.0, clock.1, clock.3]
             .into_iter()
             .chain(reals.iter().flat_map(|r| [r.1, r.2]))
             .all(f64::is_finite);

@@ -309,7 +309,7 @@ fn sample() -> Snapshot {
         phase: Phase::StepComplete,
         start_time: 0.0,
         stop_time: Some(2.0),
-        clock: (0.5, 1e-4, 1234),
+        clock: (0.5, 1e-4, 1234, 0.5 + 1234.0 * 1e-4),
         reals: md::DESCRIPTION
             .settable_reals()
             .map(|v| (v.value_reference, v.value_reference as f64 * 0.5, 0.25))

@@ -320,6 +320,22 @@ impl Fmu {
     }
 }
 
+impl Fmu {
+    /// `bytes` deserialized into a new FMU state of this instance: the status and the state.
+    pub fn deserialize(&self, bytes: &[u8]) -> (c_int, *mut c_void) {
+        let mut s = null_mut();
+        let status = unsafe {
+            fmi::fmi2DeSerializeFMUstate(
+                self.c,
+                bytes.as_ptr() as *const c_char,
+                bytes.len(),
+                &mut s,
+            )
+        };
+        (status, s)
+    }
+}
+
 impl Drop for Fmu {
     fn drop(&mut self) {
         unsafe { fmi::fmi2FreeInstance(self.c) };

@@ -85,7 +85,9 @@ impl Call {
             Call::GetRealOutputDerivatives => {
                 mask(&[StepComplete, StepFailed, StepCanceled, Terminated, Error])
             }
-            Call::DoStep => StepComplete as u16,
+            // After fmi2Discard the state is the step's start (nothing was done): a retry
+            // with a smaller step is accepted there as well.
+            Call::DoStep => mask(&[StepComplete, StepFailed]),
             Call::CancelStep => StepInProgress as u16,
             Call::GetStatus => STEPPING,
         }

@@ -15,8 +15,11 @@ use crate::instance::Instance;
 use crate::log::{Category, Logger, Silent, Status};
 use crate::model::Model;
 use crate::state::FmuState;
+use std::cell::Cell;
+use std::collections::HashMap;
 use std::ffi::{CStr, CString, c_char, c_int, c_uint, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::Once;
 
 pub type Fmi2Component = *mut c_void;
 pub type Fmi2Status = c_int;
@@ -51,6 +54,7 @@ fn status_code(status: Status) -> Fmi2Status {
 }
 
 /// Forwards messages to the importer's logger callback.
+#[derive(Clone)]
 struct CallbackLogger {
     callback: LoggerCallback,
     environment: *mut c_void,
@@ -79,18 +83,26 @@ impl Logger for CallbackLogger {
     }
 }
 
+/// The FMU states an instance handed out, by address: the address is the handle the importer
+/// holds (boxed, so it never moves), found and freed in O(1) without reading through it.
+type States<M> = HashMap<usize, Box<FmuState<<M as Model>::Payload>>>;
+
 /// What an `fmi2Component` points to. The magic number catches a freed or foreign pointer
 /// in the common cases before it is used. The instance owns the FMU states it handed out, so
 /// fmi2FreeInstance frees those the importer left, and a state pointer is recognised by
 /// identity, never by reading through it.
-/// The FMU states an instance handed out. Boxed so that each keeps its address (the handle
-/// the importer holds) when the vector grows.
-#[allow(clippy::vec_box)]
-type States<M> = Vec<Box<FmuState<<M as Model>::Payload>>>;
-
+///
+/// A call from inside the importer's logger callback on the same instance (which the standard
+/// does not allow, but a buggy importer does) finds `busy` set and is refused through `guard`,
+/// a copy of the logger: it never touches the instance the outer call is using. Its fields are
+/// reached through the raw pointer one at a time, never as one `&mut Component`.
 #[repr(C)] // magic first, where a foreign pointer's check reads the fewest bytes
 struct Component<M: Model> {
     magic: u64,
+    busy: bool,
+    /// fmi2FreeInstance came from inside the logger: the outer call frees when it returns.
+    free_pending: bool,
+    guard: Option<CallbackLogger>,
     instance: Instance<M>,
     states: States<M>,
 }
@@ -98,14 +110,65 @@ struct Component<M: Model> {
 const MAGIC: u64 = 0x4252_414b_4547_524e;
 
 /// The component behind `c`, if `c` looks like one of ours.
-unsafe fn component<'a, M: Model>(c: Fmi2Component) -> Option<&'a mut Component<M>> {
+unsafe fn component<M: Model>(c: Fmi2Component) -> Option<*mut Component<M>> {
     // The magic is read through a u64 first: a foreign pointer is never taken for a whole
     // component before it passed.
     let magic = unsafe { (c as *const u64).as_ref()? };
     if *magic != MAGIC {
         return None;
     }
-    unsafe { (c as *mut Component<M>).as_mut() }
+    Some(c as *mut Component<M>)
+}
+
+/// Refuses a call that arrived while another call on the same instance runs (from inside the
+/// logger callback), through the guard's copy of the logger.
+#[cold]
+unsafe fn refuse_reentrant<M: Model>(component: *mut Component<M>, name: &str) -> Fmi2Status {
+    if let Some(logger) = unsafe { &(*component).guard } {
+        logger.log(
+            Status::Error,
+            Category::StatusError.name(),
+            &format!(
+                "fmi2{name}: called from inside the logger callback while another call on this \
+                 instance runs; refused (the standard allows no calls on an instance from its \
+                 callbacks)"
+            ),
+        );
+    }
+    FMI2_ERROR
+}
+
+thread_local! {
+    /// Whether this thread is inside one of the layer's calls: the panic hook stays silent then.
+    static IN_CALL: Cell<bool> = const { Cell::new(false) };
+}
+
+/// Installs, once, a panic hook that is silent for panics inside the layer's calls (each is
+/// caught and reported through the importer's logger as fmi2Fatal) and hands every other
+/// panic to the hook that was installed before, so a Rust host's own panics print as before.
+fn install_quiet_panic_hook() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !IN_CALL.with(Cell::get) {
+                previous(info);
+            }
+        }));
+    });
+}
+
+/// Runs `f` with this thread marked as inside a layer call, restoring the mark afterwards (a
+/// logger callback may call another instance).
+#[inline]
+fn in_call<R>(f: impl FnOnce() -> R) -> R {
+    // One thread-local lookup per call.
+    IN_CALL.with(|flag| {
+        let outer = flag.replace(true);
+        let result = f();
+        flag.set(outer);
+        result
+    })
 }
 
 fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
@@ -139,24 +202,49 @@ unsafe fn with_states<M: Model>(
     let Some(component) = (unsafe { component::<M>(c) }) else {
         return FMI2_ERROR;
     };
-    let Component {
-        instance, states, ..
-    } = component;
-    if let Err(status) = instance.check(call, name) {
-        return status_code(status);
+    // SAFETY: `component` passed the magic check; each field is borrowed on its own, so a
+    // re-entrant call reading `busy` or `guard` aliases nothing the outer call holds.
+    unsafe {
+        if (*component).busy {
+            return refuse_reentrant(component, name);
+        }
+        (*component).busy = true;
     }
-    if let Some(flag) = missing_capability::<M>(call) {
-        return status_code(
-            instance.refuse(name, &format!("{flag} is false in the modelDescription")),
-        );
+    let instance = unsafe { &mut (*component).instance };
+    let states = unsafe { &mut (*component).states };
+    let status = in_call(|| {
+        catch_unwind(AssertUnwindSafe(|| {
+            if let Err(status) = instance.check(call, name) {
+                return status;
+            }
+            if let Some(flag) = missing_capability::<M>(call) {
+                return instance.refuse(name, &format!("{flag} is false in the modelDescription"));
+            }
+            body(instance, states)
+        }))
+        .unwrap_or_else(|payload| {
+            instance.fail(
+                name,
+                &format!("internal error: {}", panic_message(payload.as_ref())),
+            )
+        })
+    });
+    unsafe {
+        (*component).busy = false;
+        if (*component).free_pending {
+            free_component(component);
+        }
     }
-    match catch_unwind(AssertUnwindSafe(|| body(instance, states))) {
-        Ok(status) => status_code(status),
-        Err(payload) => status_code(instance.fail(
-            name,
-            &format!("internal error: {}", panic_message(payload.as_ref())),
-        )),
-    }
+    status_code(status)
+}
+
+/// Frees a component allocated by fmi2Instantiate.
+unsafe fn free_component<M: Model>(component: *mut Component<M>) {
+    let _ = catch_unwind(AssertUnwindSafe(|| unsafe {
+        (*component).magic = 0;
+        // SAFETY: allocated by fmi2Instantiate with Box::into_raw, and no call uses it now.
+        drop(Box::from_raw(component));
+    }));
 }
 
 /// The capability flag of the XML that `call` needs and the model does not declare.
@@ -289,72 +377,91 @@ pub unsafe fn fmi2Instantiate<M: Model>(
     _visible: Fmi2Boolean,
     logging_on: Fmi2Boolean,
 ) -> Fmi2Component {
-    let result = catch_unwind(|| {
-        // SAFETY: the importer passes a valid callbacks struct or NULL.
-        let functions = unsafe { functions.as_ref() }?;
-        let name = unsafe { text(instance_name) }.unwrap_or("");
-        let logger: Box<dyn Logger> = match functions.logger {
-            Some(callback) => Box::new(CallbackLogger {
+    install_quiet_panic_hook();
+    let result = in_call(|| {
+        catch_unwind(|| {
+            // SAFETY: the importer passes a valid callbacks struct or NULL.
+            let functions = unsafe { functions.as_ref() }?;
+            // A name that is not UTF-8 is taken as it reads, invalid bytes replaced (it only
+            // labels log messages).
+            let name = if instance_name.is_null() {
+                Default::default()
+            } else {
+                unsafe { CStr::from_ptr(instance_name) }.to_string_lossy()
+            };
+            let guard = functions.logger.map(|callback| CallbackLogger {
                 callback,
                 environment: functions.component_environment,
-                instance_name: CString::new(if name.is_empty() { "?" } else { name })
+                instance_name: CString::new(if name.is_empty() { "?" } else { &*name })
                     .unwrap_or_default(),
-            }),
-            None => Box::new(Silent),
-        };
-        let md: &ModelDescription = M::description();
-        let instance = Instance::<M>::new("fmi2", logger, logging_on != FMI2_FALSE);
-        let problem = if name.is_empty() {
-            Some("instanceName is NULL or empty".to_string())
-        } else if fmu_type != FMI2_COSIMULATION {
-            Some(format!(
-                "fmuType {fmu_type} is not fmi2CoSimulation ({FMI2_COSIMULATION}): {} supports Co-Simulation only",
-                md.model_identifier
-            ))
-        } else {
-            match unsafe { text(fmu_guid) } {
-                Some(guid) if guid == md.guid => None,
-                guid => Some(format!(
-                    "fmuGUID {} does not match this binary's {}: the modelDescription.xml and binary are of different versions",
-                    guid.unwrap_or("(NULL)"),
-                    md.guid
-                )),
+            });
+            let logger: Box<dyn Logger> = match &guard {
+                Some(logger) => Box::new(logger.clone()),
+                None => Box::new(Silent),
+            };
+            let md: &ModelDescription = M::description();
+            let instance = Instance::<M>::new("fmi2", logger, logging_on != FMI2_FALSE);
+            let problem = if name.is_empty() {
+                Some("instanceName is NULL or empty".to_string())
+            } else if fmu_type != FMI2_COSIMULATION {
+                Some(format!(
+                    "fmuType {fmu_type} is not fmi2CoSimulation ({FMI2_COSIMULATION}): {} supports Co-Simulation only",
+                    md.model_identifier
+                ))
+            } else {
+                match unsafe { text(fmu_guid) } {
+                    Some(guid) if guid == md.guid => None,
+                    guid => Some(format!(
+                        "fmuGUID {} does not match this binary's {}: the modelDescription.xml and binary are of different versions",
+                        guid.unwrap_or("(NULL)"),
+                        md.guid
+                    )),
+                }
+            };
+            if let Some(problem) = problem {
+                instance.refuse("Instantiate", &problem);
+                return None;
             }
-        };
-        if let Some(problem) = problem {
-            instance.refuse("Instantiate", &problem);
-            return None;
-        }
-        // The model needs no resources; a location that is not a file URI is only worth a note.
-        if !fmu_resource_location.is_null()
-            && let Err(e) = unsafe { text(fmu_resource_location) }
-                .ok_or_else(|| "is not UTF-8".to_string())
-                .and_then(resource_path)
-        {
-            instance.log(
-                Status::Warning,
-                Category::StatusWarning,
-                &format!("fmi2Instantiate: fmuResourceLocation {e}; the model needs no resources"),
-            );
-        }
-        let component = Box::new(Component {
-            magic: MAGIC,
-            instance,
-            states: Vec::new(),
-        });
-        Some(Box::into_raw(component) as Fmi2Component)
+            // The model needs no resources; a location that is not a file URI is only worth a note.
+            if !fmu_resource_location.is_null()
+                && let Err(e) = unsafe { text(fmu_resource_location) }
+                    .ok_or_else(|| "is not UTF-8".to_string())
+                    .and_then(resource_path)
+            {
+                instance.log(
+                    Status::Warning,
+                    Category::StatusWarning,
+                    &format!(
+                        "fmi2Instantiate: fmuResourceLocation {e}; the model needs no resources"
+                    ),
+                );
+            }
+            let component = Box::new(Component {
+                magic: MAGIC,
+                busy: false,
+                free_pending: false,
+                guard,
+                instance,
+                states: HashMap::new(),
+            });
+            Some(Box::into_raw(component) as Fmi2Component)
+        })
     });
     result.ok().flatten().unwrap_or(std::ptr::null_mut())
 }
 
+/// Frees the instance; called from inside the logger while another call on the instance runs,
+/// the free is deferred to the end of that call (the importer gave the instance up either way).
 pub unsafe fn fmi2FreeInstance<M: Model>(c: Fmi2Component) {
-    let _ = catch_unwind(|| {
-        if let Some(component) = unsafe { component::<M>(c) } {
-            component.magic = 0;
-            // SAFETY: allocated by fmi2Instantiate with Box::into_raw.
-            drop(unsafe { Box::from_raw(component as *mut Component<M>) });
+    if let Some(component) = unsafe { component::<M>(c) } {
+        unsafe {
+            if (*component).busy {
+                (*component).free_pending = true;
+            } else {
+                free_component(component);
+            }
         }
-    });
+    }
 }
 
 pub unsafe fn fmi2SetDebugLogging<M: Model>(
@@ -366,21 +473,16 @@ pub unsafe fn fmi2SetDebugLogging<M: Model>(
     const NAME: &str = "SetDebugLogging";
     unsafe {
         with_instance::<M>(c, Call::SetDebugLogging, NAME, |instance| {
-            let pointers = try_status!(input_slice(
-                instance,
-                NAME,
-                "categories[]",
-                categories,
-                n_categories
-            ));
-            let mut names = Vec::with_capacity(pointers.len());
-            for &p in pointers {
-                match text(p) {
-                    Some(name) => names.push(name),
-                    None => return instance.refuse(NAME, "a category name is NULL or not UTF-8"),
-                }
+            if n_categories > 0 && categories.is_null() {
+                return instance.refuse(
+                    NAME,
+                    &format!("categories[] is NULL with {n_categories} elements"),
+                );
             }
-            instance.set_debug_logging(logging_on != FMI2_FALSE, &names)
+            // Read one entry at a time up to the first invalid one: the count is the importer's
+            // word, never a size to allocate or to make a slice of.
+            let names = (0..n_categories).map(|k| text(*categories.wrapping_add(k)));
+            instance.set_debug_logging_each(logging_on != FMI2_FALSE, names)
         })
     }
 }
@@ -732,11 +834,10 @@ pub unsafe fn fmi2GetStringStatus<M: Model>(
     unsafe { status_query::<_, M>(c, "GetStringStatus", value, |_| None, SYNCHRONOUS) }
 }
 
-/// The index in `states` of the FMU state `handle`, compared by address only.
-fn state_index<M: Model>(states: &States<M>, handle: *mut c_void) -> Option<usize> {
-    states
-        .iter()
-        .position(|s| std::ptr::eq(&**s, handle as *const FmuState<M::Payload>))
+/// The FMU state `handle` of this instance, found by address only.
+#[allow(clippy::borrowed_box)]
+fn state_of<M: Model>(states: &States<M>, handle: *mut c_void) -> Option<&FmuState<M::Payload>> {
+    states.get(&(handle as usize)).map(|s| &**s)
 }
 
 /// Stores `snapshot` in `*slot`: reuses the FMU state already there, as the standard asks,
@@ -754,12 +855,12 @@ unsafe fn store_state<M: Model>(
     if slot.is_null() {
         let boxed = Box::new(snapshot);
         *slot = &*boxed as *const FmuState<M::Payload> as *mut c_void;
-        states.push(boxed);
+        states.insert(*slot as usize, boxed);
         return Status::Ok;
     }
-    match state_index::<M>(states, *slot) {
-        Some(i) => {
-            *states[i] = snapshot;
+    match states.get_mut(&(*slot as usize)) {
+        Some(state) => {
+            **state = snapshot;
             Status::Ok
         }
         None => instance.refuse(
@@ -788,8 +889,8 @@ pub unsafe fn fmi2SetFMUstate<M: Model>(c: Fmi2Component, state: *mut c_void) ->
             c,
             Call::SetFmuState,
             NAME,
-            |instance, states| match state_index::<M>(states, state) {
-                Some(i) => instance.restore(&states[i]),
+            |instance, states| match state_of::<M>(states, state) {
+                Some(saved) => instance.restore(saved),
                 None => instance.refuse(NAME, NOT_OURS),
             },
         )
@@ -807,9 +908,8 @@ pub unsafe fn fmi2FreeFMUstate<M: Model>(c: Fmi2Component, state: *mut *mut c_vo
             if slot.is_null() {
                 return Status::Ok;
             }
-            match state_index::<M>(states, *slot) {
-                Some(i) => {
-                    states.swap_remove(i);
+            match states.remove(&(*slot as usize)) {
+                Some(_) => {
                     *slot = std::ptr::null_mut();
                     Status::Ok
                 }
@@ -827,13 +927,13 @@ pub unsafe fn fmi2SerializedFMUstateSize<M: Model>(
     const NAME: &str = "SerializedFMUstateSize";
     unsafe {
         with_states::<M>(c, Call::SerializedFmuStateSize, NAME, |instance, states| {
-            let (Some(i), Some(size)) = (state_index::<M>(states, state), size.as_mut()) else {
+            let (Some(saved), Some(size)) = (state_of::<M>(states, state), size.as_mut()) else {
                 return instance.refuse(
                     NAME,
                     "size is NULL, or FMUstate is not an FMU state of this instance",
                 );
             };
-            *size = states[i].to_bytes::<M>().len();
+            *size = saved.to_bytes::<M>().len();
             Status::Ok
         })
     }
@@ -848,10 +948,10 @@ pub unsafe fn fmi2SerializeFMUstate<M: Model>(
     const NAME: &str = "SerializeFMUstate";
     unsafe {
         with_states::<M>(c, Call::SerializeFmuState, NAME, |instance, states| {
-            let Some(i) = state_index::<M>(states, state) else {
+            let Some(saved) = state_of::<M>(states, state) else {
                 return instance.refuse(NAME, NOT_OURS);
             };
-            let serialized = states[i].to_bytes::<M>();
+            let serialized = saved.to_bytes::<M>();
             if size < serialized.len() {
                 return instance.refuse(
                     NAME,
@@ -890,9 +990,14 @@ pub unsafe fn fmi2DeSerializeFMUstate<M: Model>(
                 bytes as *const u8,
                 size
             ));
-            match FmuState::from_bytes::<M>(bytes) {
+            // Checked as fmi2SetFMUstate would check it: a state that restores nowhere is
+            // refused here, where the importer learns which bytes are bad.
+            match FmuState::from_bytes::<M>(bytes)
+                .map_err(|e| e.describe::<M>())
+                .and_then(|snapshot| Instance::<M>::restorable(&snapshot).map(|()| snapshot))
+            {
                 Ok(snapshot) => store_state(instance, states, NAME, state, snapshot),
-                Err(e) => instance.refuse(NAME, &e.describe::<M>()),
+                Err(e) => instance.refuse(NAME, &e),
             }
         })
     }
@@ -1292,8 +1397,28 @@ macro_rules! export_fmi2 {
 
 #[cfg(test)]
 mod tests {
-    use super::resource_path;
+    use super::{in_call, install_quiet_panic_hook, resource_path};
     use std::path::PathBuf;
+    use std::sync::Mutex;
+
+    #[test]
+    fn panics_inside_calls_are_silent_and_others_reach_the_previous_hook() {
+        static SEEN: Mutex<Vec<String>> = Mutex::new(Vec::new());
+        std::panic::set_hook(Box::new(|info| {
+            let text = info.payload().downcast_ref::<&str>().copied().unwrap_or("");
+            SEEN.lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .push(text.into());
+        }));
+        install_quiet_panic_hook();
+        let inside = in_call(|| std::panic::catch_unwind(|| panic!("inside a call")));
+        let outside = std::panic::catch_unwind(|| panic!("outside"));
+        let _ = std::panic::take_hook();
+        assert!(inside.is_err() && outside.is_err());
+        let seen = SEEN.lock().unwrap().clone();
+        assert!(seen.iter().any(|s| s == "outside"), "{seen:?}");
+        assert!(!seen.iter().any(|s| s == "inside a call"), "{seen:?}");
+    }
 
     #[test]
     fn resource_locations_in_every_file_uri_form() {
