@@ -19,7 +19,8 @@ use std::cell::Cell;
 use std::collections::HashMap;
 use std::ffi::{CStr, CString, c_char, c_int, c_uint, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::sync::Once;
+use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
+use std::sync::{Mutex, Once};
 
 pub type Fmi2Component = *mut c_void;
 pub type Fmi2Status = c_int;
@@ -93,13 +94,16 @@ type States<M> = HashMap<usize, Box<FmuState<<M as Model>::Payload>>>;
 /// identity, never by reading through it.
 ///
 /// A call from inside the importer's logger callback on the same instance (which the standard
-/// does not allow, but a buggy importer does) finds `busy` set and is refused through `guard`,
+/// does not allow, but a buggy importer does) finds `entry` set and is refused through `guard`,
 /// a copy of the logger: it never touches the instance the outer call is using. Its fields are
 /// reached through the raw pointer one at a time, never as one `&mut Component`.
 #[repr(C)] // magic first, where a foreign pointer's check reads the fewest bytes
 struct Component<M: Model> {
     magic: u64,
-    busy: bool,
+    /// While a call runs: where it entered the stack (an address in its frame); 0 when idle.
+    /// The busy flag of the re-entrancy check, and what the panic hook recognises a panic of
+    /// this call by. Atomic only because the hook reads it from whichever thread panics.
+    entry: AtomicUsize,
     /// fmi2FreeInstance came from inside the logger: the outer call frees when it returns.
     free_pending: bool,
     guard: Option<CallbackLogger>,
@@ -139,8 +143,45 @@ unsafe fn refuse_reentrant<M: Model>(component: *mut Component<M>, name: &str) -
 }
 
 thread_local! {
-    /// Whether this thread is inside one of the layer's calls: the panic hook stays silent then.
+    /// Whether this thread is in fmi2Instantiate or fmi2FreeInstance (calls without an
+    /// instance's `entry` to mark): the panic hook stays silent then.
     static IN_CALL: Cell<bool> = const { Cell::new(false) };
+}
+
+/// The addresses of the `entry` fields of every live instance, for the panic hook (changed by
+/// fmi2Instantiate and fmi2FreeInstance only, never per call).
+static LIVE: Mutex<Vec<usize>> = Mutex::new(Vec::new());
+
+/// How far below a call's entry a panic inside that call is at most (the model's frames and
+/// the unwinder's: kilobytes). Another thread's stack is a mapping of its own, megabytes away.
+const CALL_DEPTH: usize = 1 << 20;
+
+/// An address in the caller's stack frame.
+#[inline(always)]
+fn stack_address() -> usize {
+    let marker = 0u8;
+    std::hint::black_box(&marker) as *const u8 as usize
+}
+
+/// Whether the panicking thread is inside one of the layer's calls: a live instance's call
+/// entered the stack just above the panic, or the thread is in fmi2Instantiate or
+/// fmi2FreeInstance. The per-call mark is the re-entrancy flag's one store: no thread-local
+/// lookup per call.
+fn panicking_inside_a_call() -> bool {
+    if IN_CALL.with(Cell::get) {
+        return true;
+    }
+    let here = stack_address();
+    // try_lock: a panic while the list is held (in fmi2Instantiate, marked above) never waits.
+    let Ok(live) = LIVE.try_lock() else {
+        return false;
+    };
+    live.iter().any(|&entry| {
+        // SAFETY: the list holds the entries of live components only; a component leaves it
+        // under this lock before it is freed.
+        let at = unsafe { &*(entry as *const AtomicUsize) }.load(Relaxed);
+        at != 0 && here < at && at - here < CALL_DEPTH
+    })
 }
 
 /// Installs, once, a panic hook that is silent for panics inside the layer's calls (each is
@@ -151,18 +192,15 @@ fn install_quiet_panic_hook() {
     ONCE.call_once(|| {
         let previous = std::panic::take_hook();
         std::panic::set_hook(Box::new(move |info| {
-            if !IN_CALL.with(Cell::get) {
+            if !panicking_inside_a_call() {
                 previous(info);
             }
         }));
     });
 }
 
-/// Runs `f` with this thread marked as inside a layer call, restoring the mark afterwards (a
-/// logger callback may call another instance).
-#[inline]
+/// Runs `f` with this thread marked as inside a layer call, restoring the mark afterwards.
 fn in_call<R>(f: impl FnOnce() -> R) -> R {
-    // One thread-local lookup per call.
     IN_CALL.with(|flag| {
         let outer = flag.replace(true);
         let result = f();
@@ -203,16 +241,15 @@ unsafe fn with_states<M: Model>(
         return FMI2_ERROR;
     };
     // SAFETY: `component` passed the magic check; each field is borrowed on its own, so a
-    // re-entrant call reading `busy` or `guard` aliases nothing the outer call holds.
-    unsafe {
-        if (*component).busy {
-            return refuse_reentrant(component, name);
-        }
-        (*component).busy = true;
+    // re-entrant call reading `entry` or `guard` aliases nothing the outer call holds.
+    let entry = unsafe { &(*component).entry };
+    if entry.load(Relaxed) != 0 {
+        return unsafe { refuse_reentrant(component, name) };
     }
+    entry.store(stack_address(), Relaxed);
     let instance = unsafe { &mut (*component).instance };
     let states = unsafe { &mut (*component).states };
-    let status = in_call(|| {
+    let status = {
         catch_unwind(AssertUnwindSafe(|| {
             if let Err(status) = instance.check(call, name) {
                 return status;
@@ -228,23 +265,29 @@ unsafe fn with_states<M: Model>(
                 &format!("internal error: {}", panic_message(payload.as_ref())),
             )
         })
-    });
-    unsafe {
-        (*component).busy = false;
-        if (*component).free_pending {
-            free_component(component);
-        }
+    };
+    entry.store(0, Relaxed);
+    if unsafe { (*component).free_pending } {
+        unsafe { free_component(component) };
     }
     status_code(status)
 }
 
 /// Frees a component allocated by fmi2Instantiate.
 unsafe fn free_component<M: Model>(component: *mut Component<M>) {
-    let _ = catch_unwind(AssertUnwindSafe(|| unsafe {
-        (*component).magic = 0;
-        // SAFETY: allocated by fmi2Instantiate with Box::into_raw, and no call uses it now.
-        drop(Box::from_raw(component));
-    }));
+    let _ = in_call(|| {
+        catch_unwind(AssertUnwindSafe(|| unsafe {
+            let entry = &(*component).entry as *const AtomicUsize as usize;
+            let mut live = LIVE.lock().unwrap_or_else(|e| e.into_inner());
+            if let Some(k) = live.iter().position(|&e| e == entry) {
+                live.swap_remove(k);
+            }
+            drop(live);
+            (*component).magic = 0;
+            // SAFETY: allocated by fmi2Instantiate with Box::into_raw, and no call uses it now.
+            drop(Box::from_raw(component));
+        }))
+    });
 }
 
 /// The capability flag of the XML that `call` needs and the model does not declare.
@@ -438,12 +481,14 @@ pub unsafe fn fmi2Instantiate<M: Model>(
             }
             let component = Box::new(Component {
                 magic: MAGIC,
-                busy: false,
+                entry: AtomicUsize::new(0),
                 free_pending: false,
                 guard,
                 instance,
                 states: HashMap::new(),
             });
+            let entry = &component.entry as *const AtomicUsize as usize;
+            LIVE.lock().unwrap_or_else(|e| e.into_inner()).push(entry);
             Some(Box::into_raw(component) as Fmi2Component)
         })
     });
@@ -455,7 +500,7 @@ pub unsafe fn fmi2Instantiate<M: Model>(
 pub unsafe fn fmi2FreeInstance<M: Model>(c: Fmi2Component) {
     if let Some(component) = unsafe { component::<M>(c) } {
         unsafe {
-            if (*component).busy {
+            if (*component).entry.load(Relaxed) != 0 {
                 (*component).free_pending = true;
             } else {
                 free_component(component);
@@ -1397,9 +1442,10 @@ macro_rules! export_fmi2 {
 
 #[cfg(test)]
 mod tests {
-    use super::{in_call, install_quiet_panic_hook, resource_path};
+    use super::{LIVE, in_call, install_quiet_panic_hook, resource_path, stack_address};
     use std::path::PathBuf;
     use std::sync::Mutex;
+    use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
 
     #[test]
     fn panics_inside_calls_are_silent_and_others_reach_the_previous_hook() {
@@ -1412,12 +1458,21 @@ mod tests {
         }));
         install_quiet_panic_hook();
         let inside = in_call(|| std::panic::catch_unwind(|| panic!("inside a call")));
+        // An instance's call, marked as fmi2 calls mark it: the entry's stack address.
+        static ENTRY: AtomicUsize = AtomicUsize::new(0);
+        LIVE.lock()
+            .unwrap()
+            .push(&ENTRY as *const AtomicUsize as usize);
+        ENTRY.store(stack_address(), Relaxed);
+        let marked = std::panic::catch_unwind(|| panic!("inside a marked call"));
+        ENTRY.store(0, Relaxed);
         let outside = std::panic::catch_unwind(|| panic!("outside"));
+        LIVE.lock().unwrap().clear();
         let _ = std::panic::take_hook();
-        assert!(inside.is_err() && outside.is_err());
+        assert!(inside.is_err() && marked.is_err() && outside.is_err());
         let seen = SEEN.lock().unwrap().clone();
         assert!(seen.iter().any(|s| s == "outside"), "{seen:?}");
-        assert!(!seen.iter().any(|s| s == "inside a call"), "{seen:?}");
+        assert!(!seen.iter().any(|s| s.starts_with("inside")), "{seen:?}");
     }
 
     #[test]
