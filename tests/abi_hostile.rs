@@ -15,6 +15,7 @@ use common::*;
 use std::ffi::{c_char, c_int, c_void};
 use std::ptr::{null, null_mut};
 use std::sync::Mutex;
+use std::sync::atomic::{AtomicUsize, Ordering::SeqCst};
 use std::time::Instant;
 
 #[global_allocator]
@@ -159,7 +160,7 @@ fn a_long_step_of_the_settled_start_state_completes() {
 
 /// A step that cannot be computed (slipping for 1e5 s: ~1e8 internal pieces, beyond the
 /// bound) ends in fmi2Discard with the reason, fmi2LastSuccessfulTime at the step's start
-/// (FMI 2.0 section 4.2.3: the slave computed the step up to that time), the outputs of the
+/// (FMI 2.0 section 4.2.2: the slave computed the step up to that time), the outputs of the
 /// step's start, and the master retries with a smaller step.
 #[test]
 fn a_step_that_cannot_be_done_is_discarded_and_the_master_retries() {
@@ -206,6 +207,10 @@ struct Reentry {
     call: InnerCall,
     /// The status of the call made from inside the logger.
     status: Mutex<Option<c_int>>,
+    /// Call back from every message (up to 100 deep), not only from the first.
+    endless: bool,
+    /// Calls made from inside the logger.
+    calls: AtomicUsize,
 }
 
 // The component pointer is only used by the thread that runs the test.
@@ -230,8 +235,14 @@ unsafe extern "C" fn reentrant_logger(
             arg,
         )
     };
-    let first = reentry.status.lock().unwrap().is_none();
-    if first {
+    let armed = reentry.status.lock().unwrap().is_none();
+    if reentry.endless && armed && reentry.calls.fetch_add(1, SeqCst) < 100 {
+        let c = *reentry.c.lock().unwrap();
+        unsafe { (reentry.call)(c) };
+        return;
+    }
+    if armed {
+        reentry.calls.fetch_add(1, SeqCst);
         *reentry.status.lock().unwrap() = Some(-1);
         let c = *reentry.c.lock().unwrap();
         let inner = unsafe { (reentry.call)(c) };
@@ -242,11 +253,17 @@ unsafe extern "C" fn reentrant_logger(
 /// Instantiates with the re-entrant logger, initializes sticking, then provokes one message
 /// (a refused fmi2DoStep): the logger makes `call` on the same instance from inside.
 fn provoke(call: InnerCall) -> (Box<Reentry>, c_int) {
+    provoke_with(call, false)
+}
+
+fn provoke_with(call: InnerCall, endless: bool) -> (Box<Reentry>, c_int) {
     let reentry = Box::new(Reentry {
         log: Log::default(),
         c: Mutex::new(null_mut()),
         call,
         status: Mutex::new(Some(0)), // quiet until provoked
+        endless,
+        calls: AtomicUsize::new(0),
     });
     let callbacks = Callbacks {
         logger: Some(reentrant_logger),
@@ -329,6 +346,32 @@ fn calls_from_inside_the_logger_are_refused_and_change_nothing() {
             assert_eq!(fmi::fmi2DoStep(c, 1e-3, 1e-3, 1), OK, "{name}");
             fmi::fmi2FreeInstance(c);
         }
+    }
+}
+
+/// A logger that calls back from every message, the refusals' messages too, would nest
+/// without end: the refusal of a call made from inside the refusal's own message is silent,
+/// so the logger is called twice (the outer message, the first refusal) and the nesting ends.
+#[test]
+fn a_logger_calling_back_from_every_message_nests_once() {
+    let (reentry, outer) = provoke_with(|c| unsafe { fmi::fmi2Reset(c) }, true);
+    assert_eq!(outer, ERROR);
+    assert_eq!(
+        reentry.calls.load(SeqCst),
+        2,
+        "calls from inside the logger"
+    );
+    let messages = reentry.log.0.lock().unwrap().clone();
+    assert_eq!(messages.len(), 2, "{messages:?}");
+    assert!(
+        messages[1]
+            .text
+            .starts_with("fmi2Reset: called from inside the logger")
+    );
+    let c = *reentry.c.lock().unwrap();
+    unsafe {
+        assert_eq!(fmi::fmi2DoStep(c, 1e-3, 1e-3, 1), OK);
+        fmi::fmi2FreeInstance(c);
     }
 }
 

@@ -519,7 +519,7 @@ impl<M: Model> Instance<M> {
                 self.clock.advance(h);
                 Status::Ok
             }
-            // FMI 2.0 section 4.2.3: fmi2Discard, the step was not computed; the state is
+            // FMI 2.0 section 4.2.2: fmi2Discard, the step was not computed; the state is
             // that of the step's start, fmi2LastSuccessfulTime says so. The master may retry
             // from there with a smaller step (or restore an FMU state, or terminate).
             Err(StepError::Failed(e)) => {

@@ -37,7 +37,8 @@ pub trait EventSink {
 /// Why a step failed.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum StepError {
-    /// The step is refused; the model kept its state at the step's start (fmi2Error).
+    /// The step cannot be done; the model kept its state at the step's start (fmi2Discard:
+    /// the master may retry with a smaller step).
     Failed(String),
     /// The model cannot go on (fmi2Fatal).
     Fatal(String),

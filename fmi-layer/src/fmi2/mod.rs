@@ -19,7 +19,7 @@ use std::cell::Cell;
 use std::collections::HashMap;
 use std::ffi::{CStr, CString, c_char, c_int, c_uint, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
-use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering::Relaxed};
 use std::sync::{Mutex, Once};
 
 pub type Fmi2Component = *mut c_void;
@@ -106,6 +106,9 @@ struct Component<M: Model> {
     entry: AtomicUsize,
     /// fmi2FreeInstance came from inside the logger: the outer call frees when it returns.
     free_pending: bool,
+    /// A re-entrant call's refusal is being logged: a logger that calls back again from that
+    /// message is refused silently, so the nesting ends there.
+    refusing: AtomicBool,
     guard: Option<CallbackLogger>,
     instance: Instance<M>,
     states: States<M>,
@@ -128,6 +131,10 @@ unsafe fn component<M: Model>(c: Fmi2Component) -> Option<*mut Component<M>> {
 /// logger callback), through the guard's copy of the logger.
 #[cold]
 unsafe fn refuse_reentrant<M: Model>(component: *mut Component<M>, name: &str) -> Fmi2Status {
+    let refusing = unsafe { &(*component).refusing };
+    if refusing.swap(true, Relaxed) {
+        return FMI2_ERROR;
+    }
     if let Some(logger) = unsafe { &(*component).guard } {
         logger.log(
             Status::Error,
@@ -139,6 +146,7 @@ unsafe fn refuse_reentrant<M: Model>(component: *mut Component<M>, name: &str) -
             ),
         );
     }
+    refusing.store(false, Relaxed);
     FMI2_ERROR
 }
 
@@ -483,6 +491,7 @@ pub unsafe fn fmi2Instantiate<M: Model>(
                 magic: MAGIC,
                 entry: AtomicUsize::new(0),
                 free_pending: false,
+                refusing: AtomicBool::new(false),
                 guard,
                 instance,
                 states: HashMap::new(),
