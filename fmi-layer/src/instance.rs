@@ -346,8 +346,20 @@ impl<M: Model> Instance<M> {
         let slots = self.description().real_output_slot;
         let outputs = self.model.real_outputs().unwrap_or(&[]);
         let mut finite = true;
-        // Outputs from the model's array by slot; inputs and parameters through `real`.
+        // Outputs from the model's array by slot, in a loop without calls while they last
+        // (the usual request); from the first other reference on, each value by itself.
+        let mut fast = 0;
         for (&vr, value) in vrs.iter().zip(values.iter_mut()) {
+            let slot = slots.get(vr as usize).map_or(usize::MAX, |&s| s as usize);
+            let Some(&v) = outputs.get(slot) else {
+                break;
+            };
+            finite &= v.is_finite();
+            *value = v;
+            fast += 1;
+        }
+        // Inputs and parameters through `real` (outputs still from the array).
+        for (&vr, value) in vrs[fast..].iter().zip(values[fast..].iter_mut()) {
             let slot = slots.get(vr as usize).map_or(usize::MAX, |&s| s as usize);
             let v = match outputs.get(slot) {
                 Some(&v) => v,
