@@ -130,16 +130,26 @@ fn non_finite_and_unphysical_pedal_forces_are_refused_by_name_and_change_nothing
         assert_eq!(fmu.get(&[vr::PEDAL_FORCE]), before);
         assert_eq!(fmu.get(&OUTPUTS), outputs);
     }
-    // A derivative that would drive the pedal force past the limit within the step.
+    // A derivative that would drive the pedal force past the limit within the step: the step
+    // cannot be done as asked, so it is discarded (FMI 2.0 section 4.2.2) with the state kept at
+    // its start, where fmi2LastSuccessfulTime says the master may retry with a smaller step.
     let s = unsafe { fmi::fmi2SetRealInputDerivatives(fmu.c, &vr::PEDAL_FORCE, 1, &1, &1e9) };
     fmu.ok(s);
     let s = fmu.step(5e-3, 1e-3);
-    assert_refused(
-        &fmu,
-        s,
-        "DoStep past the pedal force limit",
-        &["pedalForce"],
+    let messages = fmu.take_messages();
+    assert_eq!(
+        s, DISCARD,
+        "DoStep past the pedal force limit: {messages:#?}"
     );
+    assert!(
+        messages
+            .iter()
+            .any(|m| m.status == DISCARD && m.text.contains("pedalForce")),
+        "{messages:#?}"
+    );
+    let mut last = f64::NAN;
+    fmu.ok(unsafe { fmi::fmi2GetRealStatus(fmu.c, 2, &mut last) });
+    assert_eq!(last, 5e-3);
     assert_eq!(fmu.get(&OUTPUTS), outputs);
 }
 
