@@ -16,6 +16,8 @@
 // Unsafe code is refused everywhere but in the C ABI module.
 #![deny(unsafe_code)]
 
+#[allow(unsafe_code)]
+mod abi;
 pub mod description;
 #[allow(unsafe_code)]
 pub mod fmi2;

@@ -10,12 +10,12 @@ mod calls;
 
 pub use calls::{Call, CallSequence};
 
+use crate::abi::{self, States, input_slice, output_slice, panic_message, text, try_status};
 use crate::description::ModelDescription;
 use crate::instance::Instance;
 use crate::log::{Category, Logger, Silent, Status};
 use crate::model::Model;
-use crate::state::FmuState;
-use std::ffi::{CStr, CString, c_char, c_int, c_uint, c_void};
+use std::ffi::{CString, c_char, c_int, c_uint, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
 
 pub type Fmi2Component = *mut c_void;
@@ -83,11 +83,6 @@ impl Logger for CallbackLogger {
 /// in the common cases before it is used. The instance owns the FMU states it handed out, so
 /// fmi2FreeInstance frees those the importer left, and a state pointer is recognised by
 /// identity, never by reading through it.
-/// The FMU states an instance handed out. Boxed so that each keeps its address (the handle
-/// the importer holds) when the vector grows.
-#[allow(clippy::vec_box)]
-type States<M> = Vec<Box<FmuState<<M as Model>::Payload>>>;
-
 #[repr(C)] // magic first, where a foreign pointer's check reads the fewest bytes
 struct Component<M: Model> {
     magic: u64,
@@ -106,14 +101,6 @@ unsafe fn component<'a, M: Model>(c: Fmi2Component) -> Option<&'a mut Component<
         return None;
     }
     unsafe { (c as *mut Component<M>).as_mut() }
-}
-
-fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
-    payload
-        .downcast_ref::<&str>()
-        .map(|s| s.to_string())
-        .or_else(|| payload.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "unknown panic".into())
 }
 
 /// Runs `body` on the instance behind `c` once the call sequence allows `call`; a panic becomes
@@ -179,50 +166,6 @@ fn missing_capability<M: Model>(call: Call) -> Option<&'static str> {
     }
 }
 
-/// `ptr[0..n]` as a slice; refuses NULL with `n > 0`.
-unsafe fn input_slice<'a, T, M: Model>(
-    instance: &Instance<M>,
-    name: &str,
-    what: &str,
-    ptr: *const T,
-    n: usize,
-) -> Result<&'a [T], Status> {
-    if n == 0 {
-        Ok(&[])
-    } else if ptr.is_null() {
-        Err(instance.refuse(name, &format!("{what} is NULL with {n} elements")))
-    } else {
-        // SAFETY: the importer promises n readable elements.
-        Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
-    }
-}
-
-unsafe fn output_slice<'a, T, M: Model>(
-    instance: &Instance<M>,
-    name: &str,
-    what: &str,
-    ptr: *mut T,
-    n: usize,
-) -> Result<&'a mut [T], Status> {
-    if n == 0 {
-        Ok(&mut [])
-    } else if ptr.is_null() {
-        Err(instance.refuse(name, &format!("{what} is NULL with {n} elements")))
-    } else {
-        // SAFETY: the importer promises n writable elements.
-        Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
-    }
-}
-
-/// A C string argument, if present and UTF-8.
-unsafe fn text<'a>(s: Fmi2String) -> Option<&'a str> {
-    if s.is_null() {
-        None
-    } else {
-        unsafe { CStr::from_ptr(s) }.to_str().ok()
-    }
-}
-
 /// The local path of a `file:` URI (`file:///abs`, `file:/abs`, `file://localhost/abs`),
 /// percent-decoded.
 fn resource_path(uri: &str) -> Result<std::path::PathBuf, String> {
@@ -261,15 +204,6 @@ fn resource_path(uri: &str) -> Result<std::path::PathBuf, String> {
     }
     let path = String::from_utf8(decoded).map_err(|_| format!("{uri:?} decodes to non-UTF-8"))?;
     Ok(std::path::PathBuf::from(path))
-}
-
-macro_rules! try_status {
-    ($e:expr) => {
-        match $e {
-            Ok(v) => v,
-            Err(status) => return status,
-        }
-    };
 }
 
 pub fn fmi2GetTypesPlatform() -> *const c_char {
@@ -732,51 +666,11 @@ pub unsafe fn fmi2GetStringStatus<M: Model>(
     unsafe { status_query::<_, M>(c, "GetStringStatus", value, |_| None, SYNCHRONOUS) }
 }
 
-/// The index in `states` of the FMU state `handle`, compared by address only.
-fn state_index<M: Model>(states: &States<M>, handle: *mut c_void) -> Option<usize> {
-    states
-        .iter()
-        .position(|s| std::ptr::eq(&**s, handle as *const FmuState<M::Payload>))
-}
-
-/// Stores `snapshot` in `*slot`: reuses the FMU state already there, as the standard asks,
-/// or allocates one that the instance owns.
-unsafe fn store_state<M: Model>(
-    instance: &Instance<M>,
-    states: &mut States<M>,
-    name: &str,
-    slot: *mut *mut c_void,
-    snapshot: FmuState<M::Payload>,
-) -> Status {
-    let Some(slot) = (unsafe { slot.as_mut() }) else {
-        return instance.refuse(name, "FMUstate is NULL");
-    };
-    if slot.is_null() {
-        let boxed = Box::new(snapshot);
-        *slot = &*boxed as *const FmuState<M::Payload> as *mut c_void;
-        states.push(boxed);
-        return Status::Ok;
-    }
-    match state_index::<M>(states, *slot) {
-        Some(i) => {
-            *states[i] = snapshot;
-            Status::Ok
-        }
-        None => instance.refuse(
-            name,
-            "*FMUstate is neither NULL nor an FMU state of this instance",
-        ),
-    }
-}
-
-const NOT_OURS: &str = "FMUstate is NULL or not an FMU state of this instance";
-
 pub unsafe fn fmi2GetFMUstate<M: Model>(c: Fmi2Component, state: *mut *mut c_void) -> Fmi2Status {
     const NAME: &str = "GetFMUstate";
     unsafe {
         with_states::<M>(c, Call::GetFmuState, NAME, |instance, states| {
-            let snapshot = instance.snapshot();
-            store_state(instance, states, NAME, state, snapshot)
+            abi::get_state(instance, states, NAME, state)
         })
     }
 }
@@ -784,15 +678,9 @@ pub unsafe fn fmi2GetFMUstate<M: Model>(c: Fmi2Component, state: *mut *mut c_voi
 pub unsafe fn fmi2SetFMUstate<M: Model>(c: Fmi2Component, state: *mut c_void) -> Fmi2Status {
     const NAME: &str = "SetFMUstate";
     unsafe {
-        with_states::<M>(
-            c,
-            Call::SetFmuState,
-            NAME,
-            |instance, states| match state_index::<M>(states, state) {
-                Some(i) => instance.restore(&states[i]),
-                None => instance.refuse(NAME, NOT_OURS),
-            },
-        )
+        with_states::<M>(c, Call::SetFmuState, NAME, |instance, states| {
+            abi::set_state(instance, states, NAME, state)
+        })
     }
 }
 
@@ -800,21 +688,7 @@ pub unsafe fn fmi2FreeFMUstate<M: Model>(c: Fmi2Component, state: *mut *mut c_vo
     const NAME: &str = "FreeFMUstate";
     unsafe {
         with_states::<M>(c, Call::FreeFmuState, NAME, |instance, states| {
-            // NULL, or a pointer to NULL: nothing to free.
-            let Some(slot) = state.as_mut() else {
-                return Status::Ok;
-            };
-            if slot.is_null() {
-                return Status::Ok;
-            }
-            match state_index::<M>(states, *slot) {
-                Some(i) => {
-                    states.swap_remove(i);
-                    *slot = std::ptr::null_mut();
-                    Status::Ok
-                }
-                None => instance.refuse(NAME, "*FMUstate is not an FMU state of this instance"),
-            }
+            abi::free_state(instance, states, NAME, state)
         })
     }
 }
@@ -827,14 +701,7 @@ pub unsafe fn fmi2SerializedFMUstateSize<M: Model>(
     const NAME: &str = "SerializedFMUstateSize";
     unsafe {
         with_states::<M>(c, Call::SerializedFmuStateSize, NAME, |instance, states| {
-            let (Some(i), Some(size)) = (state_index::<M>(states, state), size.as_mut()) else {
-                return instance.refuse(
-                    NAME,
-                    "size is NULL, or FMUstate is not an FMU state of this instance",
-                );
-            };
-            *size = states[i].to_bytes::<M>().len();
-            Status::Ok
+            abi::serialized_size(instance, states, NAME, state, size)
         })
     }
 }
@@ -848,28 +715,7 @@ pub unsafe fn fmi2SerializeFMUstate<M: Model>(
     const NAME: &str = "SerializeFMUstate";
     unsafe {
         with_states::<M>(c, Call::SerializeFmuState, NAME, |instance, states| {
-            let Some(i) = state_index::<M>(states, state) else {
-                return instance.refuse(NAME, NOT_OURS);
-            };
-            let serialized = states[i].to_bytes::<M>();
-            if size < serialized.len() {
-                return instance.refuse(
-                    NAME,
-                    &format!(
-                        "buffer of {size} bytes is smaller than the state's {} bytes",
-                        serialized.len()
-                    ),
-                );
-            }
-            let out = try_status!(output_slice(
-                instance,
-                NAME,
-                "serializedState[]",
-                bytes as *mut u8,
-                serialized.len()
-            ));
-            out.copy_from_slice(&serialized);
-            Status::Ok
+            abi::serialize_state(instance, states, NAME, state, bytes as *mut u8, size)
         })
     }
 }
@@ -883,17 +729,7 @@ pub unsafe fn fmi2DeSerializeFMUstate<M: Model>(
     const NAME: &str = "DeSerializeFMUstate";
     unsafe {
         with_states::<M>(c, Call::DeserializeFmuState, NAME, |instance, states| {
-            let bytes = try_status!(input_slice(
-                instance,
-                NAME,
-                "serializedState[]",
-                bytes as *const u8,
-                size
-            ));
-            match FmuState::from_bytes::<M>(bytes) {
-                Ok(snapshot) => store_state(instance, states, NAME, state, snapshot),
-                Err(e) => instance.refuse(NAME, &e.describe::<M>()),
-            }
+            abi::deserialize_state(instance, states, NAME, bytes as *const u8, size, state)
         })
     }
 }
