@@ -17,6 +17,7 @@ pub mod physics;
 pub mod solver;
 
 /// The FMI 2.0 Co-Simulation exports of the BrakeGroan FMU.
+#[cfg(feature = "fmi2")]
 pub mod fmi2 {
     fmi_layer::export_fmi2!(crate::model::BrakeGroanModel);
 }

@@ -75,6 +75,26 @@ macro_rules! try_status {
 }
 pub(crate) use try_status;
 
+/// `SetDebugLogging`: the category names `categories[0..n]`, checked, to the instance.
+pub(crate) unsafe fn set_debug_logging<M: Model>(
+    instance: &mut Instance<M>,
+    name: &str,
+    logging_on: bool,
+    categories: *const *const c_char,
+    n: usize,
+) -> Status {
+    let pointers =
+        try_status!(unsafe { input_slice(instance, name, "categories[]", categories, n) });
+    let mut names = Vec::with_capacity(pointers.len());
+    for &p in pointers {
+        match unsafe { text(p) } {
+            Some(category) => names.push(category),
+            None => return instance.refuse(name, "a category name is NULL or not UTF-8"),
+        }
+    }
+    instance.set_debug_logging(logging_on, &names)
+}
+
 /// The index in `states` of the FMU state `handle`, compared by address only.
 fn state_index<M: Model>(states: &States<M>, handle: *mut c_void) -> Option<usize> {
     states

@@ -433,6 +433,21 @@ impl<M: Model> Instance<M> {
 
     /// Advances from `t` by `h`.
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {
+        self.step_reporting(t, h, None)
+    }
+
+    /// [`Instance::do_step`] with the model's events and event lines going to `sink` instead of
+    /// the logger (FMI 3.0: intermediate update and early return).
+    pub fn do_step_into(&mut self, t: f64, h: f64, sink: &mut dyn EventSink) -> Status {
+        self.step_reporting(t, h, Some(sink))
+    }
+
+    /// Whether event lines (logEvents) pass the log filter now.
+    pub fn logs_events(&self) -> bool {
+        self.filter.passes(Status::Ok, Category::Events)
+    }
+
+    fn step_reporting(&mut self, t: f64, h: f64, sink: Option<&mut dyn EventSink>) -> Status {
         const CALL: &str = "DoStep";
         if !(h > 0.0 && h.is_finite()) {
             return self.refuse(
@@ -475,7 +490,11 @@ impl<M: Model> Instance<M> {
             logger: &*self.logger,
             logging: self.filter.passes(Status::Ok, Category::Events),
         };
-        match self.model.do_step(now, h, &self.input_slopes, &mut events) {
+        let sink: &mut dyn EventSink = match sink {
+            Some(sink) => sink,
+            None => &mut events,
+        };
+        match self.model.do_step(now, h, &self.input_slopes, sink) {
             Ok(()) => {
                 self.clock.advance(h);
                 Status::Ok

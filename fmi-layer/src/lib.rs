@@ -9,9 +9,10 @@
 //! - [`fmi2`]: the FMI 2.0 C ABI and its call-sequence table, the only place with `unsafe`;
 //!   [`export_fmi2!`] emits a model's `extern "C"` symbols.
 //!
-//! An FMI 3.0 ABI module would sit beside `fmi2` on the same instance and model trait: the
-//! model reports events inside a step through [`EventSink::event`], which can ask it to return
-//! early ([`Flow::Stop`]).
+//! - [`fmi3`]: the FMI 3.0 Co-Simulation C ABI beside it, on the same instance and model trait,
+//!   with its own state-machine table; [`export_fmi3!`] emits a model's symbols. The model
+//!   reports events inside a step through [`EventSink::event`]; the FMI 3.0 layer tells the
+//!   importer (intermediate update) and returns early there when asked.
 
 // Unsafe code is refused everywhere but in the C ABI module.
 #![deny(unsafe_code)]
@@ -21,6 +22,8 @@ mod abi;
 pub mod description;
 #[allow(unsafe_code)]
 pub mod fmi2;
+#[allow(unsafe_code)]
+pub mod fmi3;
 pub mod instance;
 pub mod log;
 pub mod model;

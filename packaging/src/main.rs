@@ -1,8 +1,13 @@
 //! Builds the release cdylib and packs `target/fmu/BrakeGroan.fmu`: the modelDescription.xml,
 //! `binaries/linux64/BrakeGroan.so` and `documentation/index.html` (generated from the XML, so
-//! the variable table cannot disagree with the FMU).
+//! the variable table cannot disagree with the FMU). Then the FMI 3.0 FMU beside it,
+//! `fmi3/BrakeGroan.fmu`: its own cdylib (FMI 3.0 symbols only) and a modelDescription.xml
+//! generated from the FMI 2.0 one ([`fmi3`]).
 //!
-//! `cargo run --release -p packaging [-- --out PATH]`
+//! `cargo run --release -p packaging [-- --out PATH]` (the FMI 3.0 FMU goes to
+//! `fmi3/` beside PATH)
+
+mod fmi3;
 
 use quick_xml::events::Event;
 use quick_xml::{Reader, XmlVersion};
@@ -93,7 +98,23 @@ fn escape(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
-fn documentation(description: &str, rows: &[Row]) -> String {
+/// What the documentation says about the two FMI versions, the same in both FMUs.
+const WHICH_VERSION: &str = r#"<h2>FMI 2.0 or FMI 3.0</h2>
+<p>The same model ships as two FMUs with the same variables and results. Pick the
+<b>FMI 2.0</b> FMU for importers without FMI 3.0 and when the importer ramps inputs over a step
+(<code>fmi2SetRealInputDerivatives</code>; FMI 3.0 has no input derivatives). Pick the
+<b>FMI 3.0</b> FMU (<code>binaries/x86_64-linux</code>) when the importer can react to events
+inside a step: each stick-slip switch calls its <code>intermediateUpdate</code> callback with the
+switch time, and with <code>earlyReturnAllowed</code> it can ask <code>fmi3DoStep</code> to return
+at that instant (with <code>eventModeUsed</code> the FMU returns at every switch with
+<code>eventHandlingNeeded</code>), so that a coupled hydraulic model sees the switch when it
+happens instead of at the next communication point. Without these, the FMI 3.0 FMU gives the FMI 2.0
+FMU's results bit for bit. FMI 3.0 adds the independent variable <code>time</code>
+(value reference 0).</p>
+"#;
+
+fn documentation(description: &str, rows: &[Row], fmi: &str) -> String {
+    let major = &fmi[..1];
     let mut table = String::new();
     for r in rows {
         table.push_str(&format!(
@@ -114,9 +135,10 @@ table{{border-collapse:collapse}}td,th{{border:1px solid #aaa;padding:2px 6px;te
 pre{{background:#f4f4f4;padding:0.5em}}</style></head><body>
 <h1>BrakeGroan</h1>
 <p>{description}.</p>
-<p>FMI 2.0 Co-Simulation, platform <code>linux64</code> (built on Debian 12: needs glibc 2.34 or newer).
-Stick-slip switching is located exactly inside <code>fmi2DoStep</code>, whatever communication step
+<p>FMI {fmi} Co-Simulation, platform <code>linux64</code> (built on Debian 12: needs glibc 2.34 or newer).
+Stick-slip switching is located exactly inside <code>fmi{major}DoStep</code>, whatever communication step
 the importer uses.</p>
+{WHICH_VERSION}
 <h2>Model</h2>
 <p>Four torsional degrees of freedom: drive (powertrain at the final drive output), brake rotor,
 brake (caliper/knuckle, grounded through kb) and tire/vehicle; state
@@ -134,7 +156,7 @@ sticking:  (Jr + Jb) w_r' = F_r + F_b,  w_r = w_b
 T_stick; a slip ends when delta' reaches zero, and sticks there if |T_stick| &lt;= rb mu_s Fn,
 otherwise reverses. A negative normal force means the pads have lifted: no friction. The run
 starts at rest in the sticking static equilibrium under the inputs set before
-<code>fmi2ExitInitializationMode</code>; where the brake cannot hold it, slipping starts at the
+<code>fmi{major}ExitInitializationMode</code>; where the brake cannot hold it, slipping starts at the
 start time.</p>
 <p>Solver: between switches the equations are linear with the inputs held over the
 communication step, so the state is propagated exactly (matrix exponential of the
@@ -162,43 +184,80 @@ fn run() -> Result<PathBuf, String> {
                 .join(format!("{MODEL_IDENTIFIER}.fmu"))
         });
 
-    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
-    let status = Command::new(cargo)
-        .current_dir(&root)
-        .args(["build", "--release", "--lib", "-p", "brakegroan"])
-        .status()
-        .map_err(|e| format!("cannot run cargo: {e}"))?;
-    if !status.success() {
-        return Err("cargo build of the FMU library failed".into());
-    }
-    let library = target_dir(&root).join("release").join("libbrakegroan.so");
-    let binary = std::fs::read(&library).map_err(|e| format!("{}: {e}", library.display()))?;
+    let binary = release_library(&root, "brakegroan", "libbrakegroan.so")?;
     let xml_path = root.join("modelDescription").join("modelDescription.xml");
     let xml =
         std::fs::read_to_string(&xml_path).map_err(|e| format!("{}: {e}", xml_path.display()))?;
     let (description, rows) = variables(&xml)?;
+    let html = documentation(&description, &rows, "2.0");
+    let library_entry = format!("binaries/linux64/{MODEL_IDENTIFIER}.so");
+    write_fmu(
+        &out,
+        &[
+            ("modelDescription.xml", xml.as_bytes()),
+            (&library_entry, &binary),
+            ("documentation/index.html", html.as_bytes()),
+        ],
+    )?;
 
+    // FMI 3.0: built on its own, so that its library leaves out the fmi2 symbols.
+    let binary = release_library(&root, "brakegroan-fmi3", "libbrakegroan_fmi3.so")?;
+    let xml = fmi3::model_description(&xml)?;
+    let html = documentation(&description, &rows, "3.0");
+    let library_entry = format!("binaries/x86_64-linux/{MODEL_IDENTIFIER}.so");
+    let out3 = fmi3_path(&out);
+    write_fmu(
+        &out3,
+        &[
+            ("modelDescription.xml", xml.as_bytes()),
+            (&library_entry, &binary),
+            ("documentation/index.html", html.as_bytes()),
+        ],
+    )?;
+    eprintln!("packaging: FMI 3.0 FMU {}", out3.display());
+    Ok(out)
+}
+
+/// Where the FMI 3.0 FMU goes: `fmi3/` beside the FMI 2.0 one, under the same name.
+fn fmi3_path(fmi2: &Path) -> PathBuf {
+    let name = fmi2.file_name().unwrap_or_default();
+    fmi2.parent()
+        .unwrap_or(Path::new("."))
+        .join("fmi3")
+        .join(name)
+}
+
+/// Builds package `package`'s release cdylib and reads it.
+fn release_library(root: &Path, package: &str, file: &str) -> Result<Vec<u8>, String> {
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let status = Command::new(cargo)
+        .current_dir(root)
+        .args(["build", "--release", "--lib", "-p", package])
+        .status()
+        .map_err(|e| format!("cannot run cargo: {e}"))?;
+    if !status.success() {
+        return Err(format!("cargo build of {package} failed"));
+    }
+    let library = target_dir(root).join("release").join(file);
+    std::fs::read(&library).map_err(|e| format!("{}: {e}", library.display()))
+}
+
+/// Zips `entries` (name, bytes) into the FMU `out`.
+fn write_fmu(out: &Path, entries: &[(&str, &[u8])]) -> Result<(), String> {
     if let Some(dir) = out.parent() {
         std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
     }
-    let file = File::create(&out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let file = File::create(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let mut zip = zip::ZipWriter::new(file);
     let options = SimpleFileOptions::default().compression_method(CompressionMethod::Deflated);
-    let html = documentation(&description, &rows);
-    let library_entry = format!("binaries/linux64/{MODEL_IDENTIFIER}.so");
-    let entries: [(&str, &[u8]); 3] = [
-        ("modelDescription.xml", xml.as_bytes()),
-        (&library_entry, &binary),
-        ("documentation/index.html", html.as_bytes()),
-    ];
-    for (name, bytes) in entries {
+    for &(name, bytes) in entries {
         zip.start_file(name, options)
             .map_err(|e| format!("{name}: {e}"))?;
         zip.write_all(bytes).map_err(|e| format!("{name}: {e}"))?;
     }
     zip.finish()
         .map_err(|e| format!("{}: {e}", out.display()))?;
-    Ok(out)
+    Ok(())
 }
 
 fn main() -> ExitCode {

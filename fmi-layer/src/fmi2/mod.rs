@@ -300,21 +300,13 @@ pub unsafe fn fmi2SetDebugLogging<M: Model>(
     const NAME: &str = "SetDebugLogging";
     unsafe {
         with_instance::<M>(c, Call::SetDebugLogging, NAME, |instance| {
-            let pointers = try_status!(input_slice(
+            abi::set_debug_logging(
                 instance,
                 NAME,
-                "categories[]",
+                logging_on != FMI2_FALSE,
                 categories,
-                n_categories
-            ));
-            let mut names = Vec::with_capacity(pointers.len());
-            for &p in pointers {
-                match text(p) {
-                    Some(name) => names.push(name),
-                    None => return instance.refuse(NAME, "a category name is NULL or not UTF-8"),
-                }
-            }
-            instance.set_debug_logging(logging_on != FMI2_FALSE, &names)
+                n_categories,
+            )
         })
     }
 }

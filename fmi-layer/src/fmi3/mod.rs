@@ -1,0 +1,1150 @@
+//! The FMI 3.0 Co-Simulation C ABI, generic over the model, beside [`fmi2`](crate::fmi2) on the
+//! same instance and model trait. Raw pointers are checked and turned into slices, every
+//! function runs under `catch_unwind`, messages reach the importer's `logMessage` callback as
+//! one plain string (FMI 3.0 has no format string). [`export_fmi3!`](crate::export_fmi3) emits
+//! the `extern "C"` symbols of one model.
+//!
+//! Beyond FMI 2.0: at each event inside `fmi3DoStep` (a stick-slip switch) the importer's
+//! `intermediateUpdate` callback is called with the event's time; with `earlyReturnAllowed` the
+//! FMU returns there when asked (or at every event with `eventModeUsed`), see [`step`].
+//! The independent variable `time` has value reference [`TIME_VALUE_REFERENCE`].
+
+#![allow(non_snake_case, clippy::missing_safety_doc, clippy::too_many_arguments)]
+
+mod calls;
+pub mod step;
+
+pub use calls::{Call, State};
+
+use crate::abi::{self, States, input_slice, output_slice, panic_message, text, try_status};
+use crate::instance::Instance;
+use crate::log::{Category, Logger, Silent, Status};
+use crate::model::Model;
+use std::ffi::{CString, c_char, c_int, c_void};
+use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::atomic::{AtomicBool, Ordering};
+
+pub type Fmi3Instance = *mut c_void;
+pub type Fmi3InstanceEnvironment = *mut c_void;
+pub type Fmi3Status = c_int;
+/// C `bool`: read as a byte, any non-zero value is true.
+pub type Fmi3Boolean = u8;
+pub type Fmi3ValueReference = u32;
+pub type Fmi3String = *const c_char;
+pub type Fmi3Binary = *const u8;
+pub type Fmi3Clock = u8;
+pub type Fmi3FmuState = *mut c_void;
+
+pub type LogMessageCallback =
+    unsafe extern "C" fn(Fmi3InstanceEnvironment, Fmi3Status, Fmi3String, Fmi3String);
+pub type IntermediateUpdateCallback = unsafe extern "C" fn(
+    Fmi3InstanceEnvironment,
+    f64,
+    Fmi3Boolean,
+    Fmi3Boolean,
+    Fmi3Boolean,
+    Fmi3Boolean,
+    *mut Fmi3Boolean,
+    *mut f64,
+);
+pub type ClockUpdateCallback = unsafe extern "C" fn(Fmi3InstanceEnvironment);
+pub type PreemptionCallback = unsafe extern "C" fn();
+
+/// The value reference of the independent variable `time` in the FMI 3.0 modelDescription.xml
+/// (FMI 3.0 requires one; FMI 2.0 has none). No model variable may use it.
+pub const TIME_VALUE_REFERENCE: u32 = 0;
+
+const FMI3_ERROR: Fmi3Status = 3;
+const TRUE: Fmi3Boolean = 1;
+const FALSE: Fmi3Boolean = 0;
+
+/// Forwards messages to the importer's `logMessage` callback.
+struct CallbackLogger {
+    callback: LogMessageCallback,
+    environment: Fmi3InstanceEnvironment,
+}
+
+// The environment pointer is the importer's, handed back untouched; an instance is used by one
+// thread at a time as the standard requires.
+unsafe impl Send for CallbackLogger {}
+
+impl Logger for CallbackLogger {
+    fn log(&self, status: Status, category: &str, message: &str) {
+        let category = CString::new(category).unwrap_or_default();
+        let message = CString::new(message.replace('\0', " ")).unwrap_or_default();
+        // SAFETY: the importer's callback; both strings live until it returns.
+        unsafe {
+            (self.callback)(
+                self.environment,
+                status as Fmi3Status,
+                category.as_ptr(),
+                message.as_ptr(),
+            )
+        }
+    }
+}
+
+/// What an `fmi3Instance` points to: the magic number (not FMI 2.0's) catches a freed, foreign
+/// or FMI 2.0 pointer in the common cases before it is used.
+#[repr(C)] // magic first, where a foreign pointer's check reads the fewest bytes
+struct Component<M: Model> {
+    magic: u64,
+    /// A call is running: a call from inside a callback is refused, never run re-entrantly.
+    busy: AtomicBool,
+    instance: Instance<M>,
+    states: States<M>,
+    event_mode_used: bool,
+    early_return_allowed: bool,
+    event_mode: bool,
+    intermediate_update: Option<IntermediateUpdateCallback>,
+    environment: Fmi3InstanceEnvironment,
+}
+
+const MAGIC: u64 = 0x4247_464d_4933_4353;
+
+impl<M: Model> Component<M> {
+    fn state(&self) -> State {
+        State::of(self.instance.phase(), self.event_mode)
+    }
+}
+
+/// Runs `body` on the component behind `c` once the state machine allows `call`; a panic
+/// becomes fmi3Fatal with a message instead of unwinding into the host.
+unsafe fn with_component<M: Model>(
+    c: Fmi3Instance,
+    call: Call,
+    name: &str,
+    body: impl FnOnce(&mut Component<M>) -> Status,
+) -> Fmi3Status {
+    // The magic and the busy flag are read through their own fields first: a foreign pointer
+    // is never taken for a whole component before it passed.
+    let magic = unsafe { (c as *const u64).as_ref() };
+    if magic != Some(&MAGIC) {
+        return FMI3_ERROR;
+    }
+    let raw = c as *mut Component<M>;
+    let busy = unsafe { &*std::ptr::addr_of!((*raw).busy) };
+    if busy.swap(true, Ordering::Acquire) {
+        return FMI3_ERROR;
+    }
+    let component = unsafe { &mut *raw };
+    let state = component.state();
+    let status = if !call.allowed_in(state) {
+        if state == State::Fatal {
+            component
+                .instance
+                .refuse(name, "the instance failed fatally and can only be freed")
+        } else {
+            component
+                .instance
+                .refuse(name, &format!("not allowed in {state:?}"))
+        }
+    } else if let Some(flag) = missing_capability::<M>(call, name) {
+        component
+            .instance
+            .refuse(name, &format!("{flag} is false in the modelDescription"))
+    } else {
+        match catch_unwind(AssertUnwindSafe(|| body(&mut *component))) {
+            Ok(status) => status,
+            Err(payload) => component.instance.fail(
+                name,
+                &format!("internal error: {}", panic_message(payload.as_ref())),
+            ),
+        }
+    };
+    component.busy.store(false, Ordering::Release);
+    status as Fmi3Status
+}
+
+/// The capability flag of the XML that `call` needs and the model does not declare.
+fn missing_capability<M: Model>(call: Call, name: &str) -> Option<&'static str> {
+    let capabilities = &M::description().capabilities;
+    let serializing = name.contains("Serializ");
+    match call {
+        Call::FmuState if !capabilities.can_get_and_set_fmu_state => Some("canGetAndSetFMUState"),
+        Call::FmuState if serializing && !capabilities.can_serialize_fmu_state => {
+            Some("canSerializeFMUState")
+        }
+        _ => None,
+    }
+}
+
+/// `nValues` must match `nValueReferences`: every variable is a scalar.
+fn scalars<M: Model>(instance: &Instance<M>, name: &str, nvr: usize, nv: usize) -> Status {
+    if nvr == nv {
+        Status::Ok
+    } else {
+        instance.refuse(
+            name,
+            &format!(
+                "nValues {nv} differs from nValueReferences {nvr}: every variable is a scalar"
+            ),
+        )
+    }
+}
+
+pub fn fmi3GetVersion<M: Model>() -> *const c_char {
+    c"3.0".as_ptr()
+}
+
+/// Logs `message` about `call` through `log_message` when there is no instance to do it.
+unsafe fn log_without_instance(
+    log_message: Option<LogMessageCallback>,
+    environment: Fmi3InstanceEnvironment,
+    call: &str,
+    message: &str,
+) {
+    if let Some(callback) = log_message {
+        let logger = CallbackLogger {
+            callback,
+            environment,
+        };
+        logger.log(
+            Status::Error,
+            Category::StatusError.name(),
+            &format!("fmi3{call}: {message}"),
+        );
+    }
+}
+
+pub unsafe fn fmi3InstantiateCoSimulation<M: Model>(
+    instance_name: Fmi3String,
+    instantiation_token: Fmi3String,
+    _resource_path: Fmi3String,
+    _visible: Fmi3Boolean,
+    logging_on: Fmi3Boolean,
+    event_mode_used: Fmi3Boolean,
+    early_return_allowed: Fmi3Boolean,
+    _required_intermediate_variables: *const Fmi3ValueReference,
+    n_required_intermediate_variables: usize,
+    environment: Fmi3InstanceEnvironment,
+    log_message: Option<LogMessageCallback>,
+    intermediate_update: Option<IntermediateUpdateCallback>,
+) -> Fmi3Instance {
+    let result = catch_unwind(|| {
+        let logger: Box<dyn Logger> = match log_message {
+            Some(callback) => Box::new(CallbackLogger {
+                callback,
+                environment,
+            }),
+            None => Box::new(Silent),
+        };
+        let md = M::description();
+        let instance = Instance::<M>::new("fmi3", logger, logging_on != FALSE);
+        let name = unsafe { text(instance_name) }.unwrap_or("");
+        let problem = if name.is_empty() {
+            Some("instanceName is NULL, empty or not UTF-8".to_string())
+        } else if n_required_intermediate_variables > 0 {
+            Some(format!(
+                "{n_required_intermediate_variables} requiredIntermediateVariables: no variable has intermediateUpdate=\"true\""
+            ))
+        } else {
+            match unsafe { text(instantiation_token) } {
+                Some(token) if token == md.guid => None,
+                token => Some(format!(
+                    "instantiationToken {} does not match this binary's {}: the modelDescription.xml and binary are of different versions",
+                    token.unwrap_or("(NULL)"),
+                    md.guid
+                )),
+            }
+        };
+        if let Some(problem) = problem {
+            instance.refuse("InstantiateCoSimulation", &problem);
+            return None;
+        }
+        let component = Box::new(Component {
+            magic: MAGIC,
+            busy: AtomicBool::new(false),
+            instance,
+            states: Vec::new(),
+            event_mode_used: event_mode_used != FALSE,
+            early_return_allowed: early_return_allowed != FALSE,
+            event_mode: false,
+            intermediate_update,
+            environment,
+        });
+        Some(Box::into_raw(component) as Fmi3Instance)
+    });
+    result.ok().flatten().unwrap_or(std::ptr::null_mut())
+}
+
+const CO_SIMULATION_ONLY: &str = "this FMU supports Co-Simulation only";
+
+pub unsafe fn fmi3InstantiateModelExchange<M: Model>(
+    _instance_name: Fmi3String,
+    _instantiation_token: Fmi3String,
+    _resource_path: Fmi3String,
+    _visible: Fmi3Boolean,
+    _logging_on: Fmi3Boolean,
+    environment: Fmi3InstanceEnvironment,
+    log_message: Option<LogMessageCallback>,
+) -> Fmi3Instance {
+    let _ = catch_unwind(|| unsafe {
+        log_without_instance(
+            log_message,
+            environment,
+            "InstantiateModelExchange",
+            CO_SIMULATION_ONLY,
+        )
+    });
+    std::ptr::null_mut()
+}
+
+pub unsafe fn fmi3InstantiateScheduledExecution<M: Model>(
+    _instance_name: Fmi3String,
+    _instantiation_token: Fmi3String,
+    _resource_path: Fmi3String,
+    _visible: Fmi3Boolean,
+    _logging_on: Fmi3Boolean,
+    environment: Fmi3InstanceEnvironment,
+    log_message: Option<LogMessageCallback>,
+    _clock_update: Option<ClockUpdateCallback>,
+    _lock_preemption: Option<PreemptionCallback>,
+    _unlock_preemption: Option<PreemptionCallback>,
+) -> Fmi3Instance {
+    let _ = catch_unwind(|| unsafe {
+        log_without_instance(
+            log_message,
+            environment,
+            "InstantiateScheduledExecution",
+            CO_SIMULATION_ONLY,
+        )
+    });
+    std::ptr::null_mut()
+}
+
+pub unsafe fn fmi3FreeInstance<M: Model>(c: Fmi3Instance) {
+    let _ = catch_unwind(|| {
+        if unsafe { (c as *const u64).as_ref() } == Some(&MAGIC) {
+            let component = c as *mut Component<M>;
+            // SAFETY: allocated by fmi3InstantiateCoSimulation with Box::into_raw.
+            unsafe { (*component).magic = 0 };
+            drop(unsafe { Box::from_raw(component) });
+        }
+    });
+}
+
+pub unsafe fn fmi3SetDebugLogging<M: Model>(
+    c: Fmi3Instance,
+    logging_on: Fmi3Boolean,
+    n_categories: usize,
+    categories: *const Fmi3String,
+) -> Fmi3Status {
+    const NAME: &str = "SetDebugLogging";
+    unsafe {
+        with_component::<M>(c, Call::SetDebugLogging, NAME, |component| {
+            abi::set_debug_logging(
+                &mut component.instance,
+                NAME,
+                logging_on != FALSE,
+                categories,
+                n_categories,
+            )
+        })
+    }
+}
+
+pub unsafe fn fmi3EnterInitializationMode<M: Model>(
+    c: Fmi3Instance,
+    _tolerance_defined: Fmi3Boolean,
+    _tolerance: f64,
+    start_time: f64,
+    stop_time_defined: Fmi3Boolean,
+    stop_time: f64,
+) -> Fmi3Status {
+    unsafe {
+        with_component::<M>(
+            c,
+            Call::EnterInitializationMode,
+            "EnterInitializationMode",
+            |component| {
+                let instance = &mut component.instance;
+                let stop = (stop_time_defined != FALSE).then_some(stop_time);
+                match instance.setup_experiment(start_time, stop) {
+                    Status::Ok => instance.enter_initialization(),
+                    refused => refused,
+                }
+            },
+        )
+    }
+}
+
+pub unsafe fn fmi3ExitInitializationMode<M: Model>(c: Fmi3Instance) -> Fmi3Status {
+    unsafe {
+        with_component::<M>(
+            c,
+            Call::ExitInitializationMode,
+            "ExitInitializationMode",
+            |component| {
+                let status = component.instance.exit_initialization();
+                // FMI 3.0 section 4.2: initialization ends in event mode when the importer uses it.
+                component.event_mode = status == Status::Ok && component.event_mode_used;
+                status
+            },
+        )
+    }
+}
+
+pub unsafe fn fmi3EnterEventMode<M: Model>(c: Fmi3Instance) -> Fmi3Status {
+    const NAME: &str = "EnterEventMode";
+    unsafe {
+        with_component::<M>(c, Call::EnterEventMode, NAME, |component| {
+            if !component.event_mode_used {
+                return component.instance.refuse(
+                    NAME,
+                    "eventModeUsed was false in fmi3InstantiateCoSimulation",
+                );
+            }
+            component.event_mode = true;
+            Status::Ok
+        })
+    }
+}
+
+pub unsafe fn fmi3EnterStepMode<M: Model>(c: Fmi3Instance) -> Fmi3Status {
+    unsafe {
+        with_component::<M>(c, Call::EnterStepMode, "EnterStepMode", |component| {
+            component.event_mode = false;
+            Status::Ok
+        })
+    }
+}
+
+/// The switch was handled inside the step: event mode has nothing left to update.
+pub unsafe fn fmi3UpdateDiscreteStates<M: Model>(
+    c: Fmi3Instance,
+    discrete_states_need_update: *mut Fmi3Boolean,
+    terminate_simulation: *mut Fmi3Boolean,
+    nominals_of_continuous_states_changed: *mut Fmi3Boolean,
+    values_of_continuous_states_changed: *mut Fmi3Boolean,
+    next_event_time_defined: *mut Fmi3Boolean,
+    next_event_time: *mut f64,
+) -> Fmi3Status {
+    const NAME: &str = "UpdateDiscreteStates";
+    unsafe {
+        with_component::<M>(c, Call::UpdateDiscreteStates, NAME, |component| {
+            let flags = [
+                discrete_states_need_update,
+                terminate_simulation,
+                nominals_of_continuous_states_changed,
+                values_of_continuous_states_changed,
+                next_event_time_defined,
+            ];
+            if flags.iter().any(|p| p.is_null()) || next_event_time.is_null() {
+                return component
+                    .instance
+                    .refuse(NAME, "an output argument is NULL");
+            }
+            for p in flags {
+                *p = FALSE;
+            }
+            *next_event_time = 0.0;
+            Status::Ok
+        })
+    }
+}
+
+pub unsafe fn fmi3Terminate<M: Model>(c: Fmi3Instance) -> Fmi3Status {
+    unsafe {
+        with_component::<M>(c, Call::Terminate, "Terminate", |component| {
+            component.event_mode = false;
+            component.instance.terminate()
+        })
+    }
+}
+
+pub unsafe fn fmi3Reset<M: Model>(c: Fmi3Instance) -> Fmi3Status {
+    unsafe {
+        with_component::<M>(c, Call::Reset, "Reset", |component| {
+            component.event_mode = false;
+            component.instance.reset()
+        })
+    }
+}
+
+/// The getters' common part: checked arrays `vr[0..nvr]` and `value[0..nv]`, then `get`.
+unsafe fn get_values<T, M: Model>(
+    c: Fmi3Instance,
+    name: &str,
+    vr: *const Fmi3ValueReference,
+    nvr: usize,
+    value: *mut T,
+    nv: usize,
+    get: impl FnOnce(&mut Instance<M>, &[u32], &mut [T]) -> Status,
+) -> Fmi3Status {
+    unsafe {
+        with_component::<M>(c, Call::Get, name, |component| {
+            let instance = &mut component.instance;
+            try_status!(match scalars(instance, name, nvr, nv) {
+                Status::Ok => Ok(()),
+                refused => Err(refused),
+            });
+            let vrs = try_status!(input_slice(instance, name, "valueReferences[]", vr, nvr));
+            let values = try_status!(output_slice(instance, name, "values[]", value, nvr));
+            get(instance, vrs, values)
+        })
+    }
+}
+
+/// Whether value reference `vr` is FMI 3.0's `time` (no model variable has it).
+fn is_time<M: Model>(vr: u32) -> bool {
+    vr == TIME_VALUE_REFERENCE && M::description().variable(vr).is_none()
+}
+
+pub unsafe fn fmi3GetFloat64<M: Model>(
+    c: Fmi3Instance,
+    vr: *const Fmi3ValueReference,
+    nvr: usize,
+    value: *mut f64,
+    nv: usize,
+) -> Fmi3Status {
+    unsafe {
+        get_values::<_, M>(
+            c,
+            "GetFloat64",
+            vr,
+            nvr,
+            value,
+            nv,
+            |instance, vrs, values| {
+                if !vrs.iter().any(|&vr| is_time::<M>(vr)) {
+                    return instance.get_real(vrs, values);
+                }
+                for (vr, value) in vrs.iter().zip(values.iter_mut()) {
+                    if is_time::<M>(*vr) {
+                        *value = instance.time();
+                        continue;
+                    }
+                    let status =
+                        instance.get_real(std::slice::from_ref(vr), std::slice::from_mut(value));
+                    if status != Status::Ok {
+                        return status;
+                    }
+                }
+                Status::Ok
+            },
+        )
+    }
+}
+
+pub unsafe fn fmi3GetInt32<M: Model>(
+    c: Fmi3Instance,
+    vr: *const Fmi3ValueReference,
+    nvr: usize,
+    value: *mut i32,
+    nv: usize,
+) -> Fmi3Status {
+    unsafe {
+        get_values::<_, M>(
+            c,
+            "GetInt32",
+            vr,
+            nvr,
+            value,
+            nv,
+            Instance::<M>::get_integer,
+        )
+    }
+}
+
+pub unsafe fn fmi3GetBoolean<M: Model>(
+    c: Fmi3Instance,
+    vr: *const Fmi3ValueReference,
+    nvr: usize,
+    value: *mut Fmi3Boolean,
+    nv: usize,
+) -> Fmi3Status {
+    unsafe {
+        get_values::<_, M>(
+            c,
+            "GetBoolean",
+            vr,
+            nvr,
+            value,
+            nv,
+            |instance, vrs, values| {
+                // fmi3Boolean is a C bool: convert one value at a time, without allocating.
+                for (vr, value) in vrs.iter().zip(values.iter_mut()) {
+                    let mut b = [false];
+                    let status = instance.get_boolean(std::slice::from_ref(vr), &mut b);
+                    if status != Status::Ok {
+                        return status;
+                    }
+                    *value = if b[0] { TRUE } else { FALSE };
+                }
+                Status::Ok
+            },
+        )
+    }
+}
+
+/// Getters of types the FMU has no variable of: argument checks, then the first value
+/// reference refused by name.
+macro_rules! empty_getter {
+    ($fn:ident, $name:literal, $kind:literal, $ty:ty) => {
+        pub unsafe fn $fn<M: Model>(
+            c: Fmi3Instance,
+            vr: *const Fmi3ValueReference,
+            nvr: usize,
+            value: *mut $ty,
+            nv: usize,
+        ) -> Fmi3Status {
+            unsafe {
+                get_values::<_, M>(c, $name, vr, nvr, value, nv, |instance, vrs, _| {
+                    match vrs.first() {
+                        None => Status::Ok,
+                        Some(vr) => instance.refuse(
+                            $name,
+                            &format!("no {} variable has value reference {vr}", $kind),
+                        ),
+                    }
+                })
+            }
+        }
+    };
+}
+
+empty_getter!(fmi3GetFloat32, "GetFloat32", "Float32", f32);
+empty_getter!(fmi3GetInt8, "GetInt8", "Int8", i8);
+empty_getter!(fmi3GetUInt8, "GetUInt8", "UInt8", u8);
+empty_getter!(fmi3GetInt16, "GetInt16", "Int16", i16);
+empty_getter!(fmi3GetUInt16, "GetUInt16", "UInt16", u16);
+empty_getter!(fmi3GetUInt32, "GetUInt32", "UInt32", u32);
+empty_getter!(fmi3GetInt64, "GetInt64", "Int64", i64);
+empty_getter!(fmi3GetUInt64, "GetUInt64", "UInt64", u64);
+empty_getter!(fmi3GetString, "GetString", "String", Fmi3String);
+
+pub unsafe fn fmi3GetBinary<M: Model>(
+    c: Fmi3Instance,
+    vr: *const Fmi3ValueReference,
+    nvr: usize,
+    value_sizes: *mut usize,
+    value: *mut Fmi3Binary,
+    nv: usize,
+) -> Fmi3Status {
+    let _ = value_sizes;
+    unsafe { fmi3GetBinaryValues::<M>(c, vr, nvr, value, nv) }
+}
+empty_getter!(fmi3GetBinaryValues, "GetBinary", "Binary", Fmi3Binary);
+
+pub unsafe fn fmi3GetClock<M: Model>(
+    c: Fmi3Instance,
+    vr: *const Fmi3ValueReference,
+    nvr: usize,
+    value: *mut Fmi3Clock,
+) -> Fmi3Status {
+    unsafe { fmi3GetClockValues::<M>(c, vr, nvr, value, nvr) }
+}
+empty_getter!(fmi3GetClockValues, "GetClock", "Clock", Fmi3Clock);
+
+pub unsafe fn fmi3SetFloat64<M: Model>(
+    c: Fmi3Instance,
+    vr: *const Fmi3ValueReference,
+    nvr: usize,
+    value: *const f64,
+    nv: usize,
+) -> Fmi3Status {
+    const NAME: &str = "SetFloat64";
+    unsafe {
+        with_component::<M>(c, Call::Set, NAME, |component| {
+            let instance = &mut component.instance;
+            try_status!(match scalars(instance, NAME, nvr, nv) {
+                Status::Ok => Ok(()),
+                refused => Err(refused),
+            });
+            let vrs = try_status!(input_slice(instance, NAME, "valueReferences[]", vr, nvr));
+            let values = try_status!(input_slice(instance, NAME, "values[]", value, nvr));
+            instance.set_real(vrs, values)
+        })
+    }
+}
+
+/// Setters of types without a settable variable: argument checks, then the first value
+/// reference refused by name.
+macro_rules! refusing_setter {
+    ($fn:ident, $name:literal, $kind:literal, $ty:ty) => {
+        pub unsafe fn $fn<M: Model>(
+            c: Fmi3Instance,
+            vr: *const Fmi3ValueReference,
+            nvr: usize,
+            value: *const $ty,
+            nv: usize,
+        ) -> Fmi3Status {
+            unsafe {
+                with_component::<M>(c, Call::Set, $name, |component| {
+                    let instance = &component.instance;
+                    try_status!(match scalars(instance, $name, nvr, nv) {
+                        Status::Ok => Ok(()),
+                        refused => Err(refused),
+                    });
+                    let vrs =
+                        try_status!(input_slice(instance, $name, "valueReferences[]", vr, nvr));
+                    let _ = try_status!(input_slice(instance, $name, "values[]", value, nvr));
+                    instance.refuse_set($name, $kind, vrs)
+                })
+            }
+        }
+    };
+}
+
+refusing_setter!(fmi3SetFloat32, "SetFloat32", "Float32", f32);
+refusing_setter!(fmi3SetInt8, "SetInt8", "Int8", i8);
+refusing_setter!(fmi3SetUInt8, "SetUInt8", "UInt8", u8);
+refusing_setter!(fmi3SetInt16, "SetInt16", "Int16", i16);
+refusing_setter!(fmi3SetUInt16, "SetUInt16", "UInt16", u16);
+refusing_setter!(fmi3SetInt32, "SetInt32", "Int32", i32);
+refusing_setter!(fmi3SetUInt32, "SetUInt32", "UInt32", u32);
+refusing_setter!(fmi3SetInt64, "SetInt64", "Int64", i64);
+refusing_setter!(fmi3SetUInt64, "SetUInt64", "UInt64", u64);
+refusing_setter!(fmi3SetBoolean, "SetBoolean", "Boolean", Fmi3Boolean);
+refusing_setter!(fmi3SetString, "SetString", "String", Fmi3String);
+refusing_setter!(fmi3SetBinaryValues, "SetBinary", "Binary", Fmi3Binary);
+refusing_setter!(fmi3SetClockValues, "SetClock", "Clock", Fmi3Clock);
+
+pub unsafe fn fmi3SetBinary<M: Model>(
+    c: Fmi3Instance,
+    vr: *const Fmi3ValueReference,
+    nvr: usize,
+    value_sizes: *const usize,
+    value: *const Fmi3Binary,
+    nv: usize,
+) -> Fmi3Status {
+    let _ = value_sizes;
+    unsafe { fmi3SetBinaryValues::<M>(c, vr, nvr, value, nv) }
+}
+
+pub unsafe fn fmi3SetClock<M: Model>(
+    c: Fmi3Instance,
+    vr: *const Fmi3ValueReference,
+    nvr: usize,
+    value: *const Fmi3Clock,
+) -> Fmi3Status {
+    unsafe { fmi3SetClockValues::<M>(c, vr, nvr, value, nvr) }
+}
+
+pub unsafe fn fmi3GetFMUState<M: Model>(c: Fmi3Instance, state: *mut Fmi3FmuState) -> Fmi3Status {
+    const NAME: &str = "GetFMUState";
+    unsafe {
+        with_component::<M>(c, Call::FmuState, NAME, |component| {
+            abi::get_state(&component.instance, &mut component.states, NAME, state)
+        })
+    }
+}
+
+pub unsafe fn fmi3SetFMUState<M: Model>(c: Fmi3Instance, state: Fmi3FmuState) -> Fmi3Status {
+    const NAME: &str = "SetFMUState";
+    unsafe {
+        with_component::<M>(c, Call::FmuState, NAME, |component| {
+            abi::set_state(&mut component.instance, &component.states, NAME, state)
+        })
+    }
+}
+
+pub unsafe fn fmi3FreeFMUState<M: Model>(c: Fmi3Instance, state: *mut Fmi3FmuState) -> Fmi3Status {
+    const NAME: &str = "FreeFMUState";
+    unsafe {
+        with_component::<M>(c, Call::FmuState, NAME, |component| {
+            abi::free_state(&component.instance, &mut component.states, NAME, state)
+        })
+    }
+}
+
+pub unsafe fn fmi3SerializedFMUStateSize<M: Model>(
+    c: Fmi3Instance,
+    state: Fmi3FmuState,
+    size: *mut usize,
+) -> Fmi3Status {
+    const NAME: &str = "SerializedFMUStateSize";
+    unsafe {
+        with_component::<M>(c, Call::FmuState, NAME, |component| {
+            abi::serialized_size(&component.instance, &component.states, NAME, state, size)
+        })
+    }
+}
+
+pub unsafe fn fmi3SerializeFMUState<M: Model>(
+    c: Fmi3Instance,
+    state: Fmi3FmuState,
+    bytes: *mut u8,
+    size: usize,
+) -> Fmi3Status {
+    const NAME: &str = "SerializeFMUState";
+    unsafe {
+        with_component::<M>(c, Call::FmuState, NAME, |component| {
+            abi::serialize_state(
+                &component.instance,
+                &component.states,
+                NAME,
+                state,
+                bytes,
+                size,
+            )
+        })
+    }
+}
+
+pub unsafe fn fmi3DeserializeFMUState<M: Model>(
+    c: Fmi3Instance,
+    bytes: *const u8,
+    size: usize,
+    state: *mut Fmi3FmuState,
+) -> Fmi3Status {
+    const NAME: &str = "DeserializeFMUState";
+    unsafe {
+        with_component::<M>(c, Call::FmuState, NAME, |component| {
+            abi::deserialize_state(
+                &component.instance,
+                &mut component.states,
+                NAME,
+                bytes,
+                size,
+                state,
+            )
+        })
+    }
+}
+
+pub unsafe fn fmi3GetOutputDerivatives<M: Model>(
+    c: Fmi3Instance,
+    vr: *const Fmi3ValueReference,
+    nvr: usize,
+    order: *const i32,
+    value: *mut f64,
+    nv: usize,
+) -> Fmi3Status {
+    const NAME: &str = "GetOutputDerivatives";
+    unsafe {
+        with_component::<M>(c, Call::GetOutputDerivatives, NAME, |component| {
+            let instance = &mut component.instance;
+            try_status!(match scalars(instance, NAME, nvr, nv) {
+                Status::Ok => Ok(()),
+                refused => Err(refused),
+            });
+            let vrs = try_status!(input_slice(instance, NAME, "valueReferences[]", vr, nvr));
+            let orders = try_status!(input_slice(instance, NAME, "orders[]", order, nvr));
+            let values = try_status!(output_slice(instance, NAME, "values[]", value, nvr));
+            instance.get_output_derivatives(vrs, orders, values)
+        })
+    }
+}
+
+pub unsafe fn fmi3DoStep<M: Model>(
+    c: Fmi3Instance,
+    current_communication_point: f64,
+    communication_step_size: f64,
+    _no_set_fmu_state_prior_to_current_point: Fmi3Boolean,
+    event_handling_needed: *mut Fmi3Boolean,
+    terminate_simulation: *mut Fmi3Boolean,
+    early_return: *mut Fmi3Boolean,
+    last_successful_time: *mut f64,
+) -> Fmi3Status {
+    const NAME: &str = "DoStep";
+    unsafe {
+        with_component::<M>(c, Call::DoStep, NAME, |component| {
+            let (Some(event_handling_needed), Some(terminate), Some(early), Some(last)) = (
+                event_handling_needed.as_mut(),
+                terminate_simulation.as_mut(),
+                early_return.as_mut(),
+                last_successful_time.as_mut(),
+            ) else {
+                return component.instance.refuse(
+                    NAME,
+                    "eventHandlingNeeded, terminateSimulation, earlyReturn or lastSuccessfulTime is NULL",
+                );
+            };
+            let Component {
+                instance,
+                event_mode_used,
+                early_return_allowed,
+                intermediate_update,
+                environment,
+                ..
+            } = component;
+            let (t, h) = (current_communication_point, communication_step_size);
+            // Rewinding needs FMU states; without them the FMU never returns early.
+            let can_stop =
+                *early_return_allowed && M::description().capabilities.can_get_and_set_fmu_state;
+            let outcome = if intermediate_update.is_none() && !can_stop {
+                // Nothing to tell anyone: exactly the FMI 2.0 step.
+                step::Outcome {
+                    status: instance.do_step(t, h),
+                    early_return: false,
+                    at_event: false,
+                }
+            } else {
+                let (callback, environment) = (*intermediate_update, *environment);
+                let mut ask = |time: f64| {
+                    let mut requested = FALSE;
+                    let mut early_return_time = time;
+                    if let Some(callback) = callback {
+                        // SAFETY: the importer's callback with its environment; both outputs
+                        // live across the call.
+                        callback(
+                            environment,
+                            time,
+                            FALSE,
+                            FALSE,
+                            TRUE,
+                            if can_stop { TRUE } else { FALSE },
+                            &mut requested,
+                            &mut early_return_time,
+                        );
+                    }
+                    step::Answer {
+                        early_return_requested: requested != FALSE,
+                        early_return_time,
+                    }
+                };
+                step::step(instance, t, h, &mut ask, can_stop, *event_mode_used)
+            };
+            *event_handling_needed = if outcome.at_event && *event_mode_used {
+                TRUE
+            } else {
+                FALSE
+            };
+            *terminate = FALSE;
+            *early = if outcome.early_return { TRUE } else { FALSE };
+            *last = instance.time();
+            outcome.status
+        })
+    }
+}
+
+/// Functions of capabilities the FMU does not have: they check the arguments' instance and the
+/// state, then refuse with the reason.
+macro_rules! unsupported {
+    ($fn:ident($($arg:ident: $ty:ty),*), $name:literal, $reason:expr) => {
+        pub unsafe fn $fn<M: Model>(c: Fmi3Instance, $($arg: $ty),*) -> Fmi3Status {
+            $(let _ = $arg;)*
+            unsafe {
+                with_component::<M>(c, Call::Unsupported, $name, |component| {
+                    component.instance.refuse($name, $reason)
+                })
+            }
+        }
+    };
+}
+
+const NO_CLOCKS: &str = "the FMU has no clocks";
+const MODEL_EXCHANGE: &str = "a Model Exchange function: this FMU supports Co-Simulation only";
+
+unsupported!(fmi3GetNumberOfVariableDependencies(_vr: Fmi3ValueReference, _n: *mut usize),
+    "GetNumberOfVariableDependencies",
+    "providesPerElementDependencies is false: the dependencies are in the modelDescription");
+unsupported!(fmi3GetVariableDependencies(_dependent: Fmi3ValueReference,
+    _element_indices_of_dependent: *mut usize, _independents: *mut Fmi3ValueReference,
+    _element_indices_of_independents: *mut usize, _kinds: *mut c_int, _n: usize),
+    "GetVariableDependencies",
+    "providesPerElementDependencies is false: the dependencies are in the modelDescription");
+unsupported!(fmi3GetDirectionalDerivative(_unknowns: *const Fmi3ValueReference,
+    _n_unknowns: usize, _knowns: *const Fmi3ValueReference, _n_knowns: usize,
+    _seed: *const f64, _n_seed: usize, _sensitivity: *mut f64, _n_sensitivity: usize),
+    "GetDirectionalDerivative", "providesDirectionalDerivatives is false in the modelDescription");
+unsupported!(fmi3GetAdjointDerivative(_unknowns: *const Fmi3ValueReference,
+    _n_unknowns: usize, _knowns: *const Fmi3ValueReference, _n_knowns: usize,
+    _seed: *const f64, _n_seed: usize, _sensitivity: *mut f64, _n_sensitivity: usize),
+    "GetAdjointDerivative", "providesAdjointDerivatives is false in the modelDescription");
+unsupported!(
+    fmi3EnterConfigurationMode(),
+    "EnterConfigurationMode",
+    "the FMU has no structural parameters"
+);
+unsupported!(
+    fmi3ExitConfigurationMode(),
+    "ExitConfigurationMode",
+    "the FMU has no structural parameters"
+);
+unsupported!(fmi3GetIntervalDecimal(_vr: *const Fmi3ValueReference, _nvr: usize,
+    _intervals: *mut f64, _qualifiers: *mut c_int), "GetIntervalDecimal", NO_CLOCKS);
+unsupported!(fmi3GetIntervalFraction(_vr: *const Fmi3ValueReference, _nvr: usize,
+    _counters: *mut u64, _resolutions: *mut u64, _qualifiers: *mut c_int),
+    "GetIntervalFraction", NO_CLOCKS);
+unsupported!(fmi3GetShiftDecimal(_vr: *const Fmi3ValueReference, _nvr: usize,
+    _shifts: *mut f64), "GetShiftDecimal", NO_CLOCKS);
+unsupported!(fmi3GetShiftFraction(_vr: *const Fmi3ValueReference, _nvr: usize,
+    _counters: *mut u64, _resolutions: *mut u64), "GetShiftFraction", NO_CLOCKS);
+unsupported!(fmi3SetIntervalDecimal(_vr: *const Fmi3ValueReference, _nvr: usize,
+    _intervals: *const f64), "SetIntervalDecimal", NO_CLOCKS);
+unsupported!(fmi3SetIntervalFraction(_vr: *const Fmi3ValueReference, _nvr: usize,
+    _counters: *const u64, _resolutions: *const u64), "SetIntervalFraction", NO_CLOCKS);
+unsupported!(fmi3SetShiftDecimal(_vr: *const Fmi3ValueReference, _nvr: usize,
+    _shifts: *const f64), "SetShiftDecimal", NO_CLOCKS);
+unsupported!(fmi3SetShiftFraction(_vr: *const Fmi3ValueReference, _nvr: usize,
+    _counters: *const u64, _resolutions: *const u64), "SetShiftFraction", NO_CLOCKS);
+unsupported!(
+    fmi3EvaluateDiscreteStates(),
+    "EvaluateDiscreteStates",
+    "providesEvaluateDiscreteStates is false in the modelDescription"
+);
+unsupported!(
+    fmi3EnterContinuousTimeMode(),
+    "EnterContinuousTimeMode",
+    MODEL_EXCHANGE
+);
+unsupported!(fmi3CompletedIntegratorStep(_no_set_fmu_state_prior: Fmi3Boolean,
+    _enter_event_mode: *mut Fmi3Boolean, _terminate_simulation: *mut Fmi3Boolean),
+    "CompletedIntegratorStep", MODEL_EXCHANGE);
+unsupported!(fmi3SetTime(_time: f64), "SetTime", MODEL_EXCHANGE);
+unsupported!(fmi3SetContinuousStates(_x: *const f64, _n: usize), "SetContinuousStates",
+    MODEL_EXCHANGE);
+unsupported!(fmi3GetContinuousStateDerivatives(_dx: *mut f64, _n: usize),
+    "GetContinuousStateDerivatives", MODEL_EXCHANGE);
+unsupported!(fmi3GetEventIndicators(_indicators: *mut f64, _n: usize), "GetEventIndicators",
+    MODEL_EXCHANGE);
+unsupported!(fmi3GetContinuousStates(_x: *mut f64, _n: usize), "GetContinuousStates",
+    MODEL_EXCHANGE);
+unsupported!(fmi3GetNominalsOfContinuousStates(_nominals: *mut f64, _n: usize),
+    "GetNominalsOfContinuousStates", MODEL_EXCHANGE);
+unsupported!(fmi3GetNumberOfEventIndicators(_n: *mut usize), "GetNumberOfEventIndicators",
+    MODEL_EXCHANGE);
+unsupported!(fmi3GetNumberOfContinuousStates(_n: *mut usize), "GetNumberOfContinuousStates",
+    MODEL_EXCHANGE);
+unsupported!(fmi3ActivateModelPartition(_clock: Fmi3ValueReference, _activation_time: f64),
+    "ActivateModelPartition", "a Scheduled Execution function: this FMU supports Co-Simulation only");
+
+/// Emits one `extern "C"` symbol per listed function, each calling this module's function of
+/// the same name for `$model`.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! fmi3_symbols {
+    ($model:ty; $(fn $name:ident($($arg:ident: $ty:ty),*) $(-> $ret:ty)?;)*) => {
+        $(
+            #[unsafe(no_mangle)]
+            pub unsafe extern "C" fn $name($($arg: $ty),*) $(-> $ret)? {
+                unsafe { $crate::fmi3::$name::<$model>($($arg),*) }
+            }
+        )*
+    };
+}
+
+/// Emits the FMI 3.0 `extern "C"` symbols (all of `fmi3Functions.h`: the Model Exchange and
+/// Scheduled Execution ones refuse) for model type `$model`. Put it, once, in the model's FMI
+/// 3.0 cdylib; the `unsafe` it expands to is this crate's.
+#[macro_export]
+macro_rules! export_fmi3 {
+    ($model:ty) => {
+        use $crate::fmi3::{
+            ClockUpdateCallback as ClockUpdate, Fmi3Binary as Binary, Fmi3Boolean as Boolean,
+            Fmi3Clock as Clock, Fmi3FmuState as FmuState, Fmi3Instance as Instance,
+            Fmi3InstanceEnvironment as Environment, Fmi3Status as Status, Fmi3String as Text,
+            Fmi3ValueReference as Vr, IntermediateUpdateCallback as IntermediateUpdate,
+            LogMessageCallback as LogMessage, PreemptionCallback as Preemption,
+        };
+        use ::std::ffi::{c_char, c_int};
+
+        #[unsafe(no_mangle)]
+        pub extern "C" fn fmi3GetVersion() -> *const c_char {
+            $crate::fmi3::fmi3GetVersion::<$model>()
+        }
+
+        $crate::fmi3_symbols! { $model;
+            fn fmi3InstantiateModelExchange(name: Text, token: Text, resources: Text,
+                visible: Boolean, logging_on: Boolean, env: Environment,
+                log: Option<LogMessage>) -> Instance;
+            fn fmi3InstantiateCoSimulation(name: Text, token: Text, resources: Text,
+                visible: Boolean, logging_on: Boolean, event_mode_used: Boolean,
+                early_return_allowed: Boolean, required: *const Vr, n_required: usize,
+                env: Environment, log: Option<LogMessage>,
+                intermediate_update: Option<IntermediateUpdate>) -> Instance;
+            fn fmi3InstantiateScheduledExecution(name: Text, token: Text, resources: Text,
+                visible: Boolean, logging_on: Boolean, env: Environment,
+                log: Option<LogMessage>, clock_update: Option<ClockUpdate>,
+                lock: Option<Preemption>, unlock: Option<Preemption>) -> Instance;
+            fn fmi3FreeInstance(c: Instance);
+            fn fmi3SetDebugLogging(c: Instance, logging_on: Boolean, n: usize,
+                categories: *const Text) -> Status;
+            fn fmi3EnterInitializationMode(c: Instance, tolerance_defined: Boolean,
+                tolerance: f64, start: f64, stop_defined: Boolean, stop: f64) -> Status;
+            fn fmi3ExitInitializationMode(c: Instance) -> Status;
+            fn fmi3EnterEventMode(c: Instance) -> Status;
+            fn fmi3Terminate(c: Instance) -> Status;
+            fn fmi3Reset(c: Instance) -> Status;
+            fn fmi3GetFloat32(c: Instance, vr: *const Vr, nvr: usize, v: *mut f32, n: usize) -> Status;
+            fn fmi3GetFloat64(c: Instance, vr: *const Vr, nvr: usize, v: *mut f64, n: usize) -> Status;
+            fn fmi3GetInt8(c: Instance, vr: *const Vr, nvr: usize, v: *mut i8, n: usize) -> Status;
+            fn fmi3GetUInt8(c: Instance, vr: *const Vr, nvr: usize, v: *mut u8, n: usize) -> Status;
+            fn fmi3GetInt16(c: Instance, vr: *const Vr, nvr: usize, v: *mut i16, n: usize) -> Status;
+            fn fmi3GetUInt16(c: Instance, vr: *const Vr, nvr: usize, v: *mut u16, n: usize) -> Status;
+            fn fmi3GetInt32(c: Instance, vr: *const Vr, nvr: usize, v: *mut i32, n: usize) -> Status;
+            fn fmi3GetUInt32(c: Instance, vr: *const Vr, nvr: usize, v: *mut u32, n: usize) -> Status;
+            fn fmi3GetInt64(c: Instance, vr: *const Vr, nvr: usize, v: *mut i64, n: usize) -> Status;
+            fn fmi3GetUInt64(c: Instance, vr: *const Vr, nvr: usize, v: *mut u64, n: usize) -> Status;
+            fn fmi3GetBoolean(c: Instance, vr: *const Vr, nvr: usize, v: *mut Boolean, n: usize) -> Status;
+            fn fmi3GetString(c: Instance, vr: *const Vr, nvr: usize, v: *mut Text, n: usize) -> Status;
+            fn fmi3GetBinary(c: Instance, vr: *const Vr, nvr: usize, sizes: *mut usize,
+                v: *mut Binary, n: usize) -> Status;
+            fn fmi3GetClock(c: Instance, vr: *const Vr, nvr: usize, v: *mut Clock) -> Status;
+            fn fmi3SetFloat32(c: Instance, vr: *const Vr, nvr: usize, v: *const f32, n: usize) -> Status;
+            fn fmi3SetFloat64(c: Instance, vr: *const Vr, nvr: usize, v: *const f64, n: usize) -> Status;
+            fn fmi3SetInt8(c: Instance, vr: *const Vr, nvr: usize, v: *const i8, n: usize) -> Status;
+            fn fmi3SetUInt8(c: Instance, vr: *const Vr, nvr: usize, v: *const u8, n: usize) -> Status;
+            fn fmi3SetInt16(c: Instance, vr: *const Vr, nvr: usize, v: *const i16, n: usize) -> Status;
+            fn fmi3SetUInt16(c: Instance, vr: *const Vr, nvr: usize, v: *const u16, n: usize) -> Status;
+            fn fmi3SetInt32(c: Instance, vr: *const Vr, nvr: usize, v: *const i32, n: usize) -> Status;
+            fn fmi3SetUInt32(c: Instance, vr: *const Vr, nvr: usize, v: *const u32, n: usize) -> Status;
+            fn fmi3SetInt64(c: Instance, vr: *const Vr, nvr: usize, v: *const i64, n: usize) -> Status;
+            fn fmi3SetUInt64(c: Instance, vr: *const Vr, nvr: usize, v: *const u64, n: usize) -> Status;
+            fn fmi3SetBoolean(c: Instance, vr: *const Vr, nvr: usize, v: *const Boolean, n: usize) -> Status;
+            fn fmi3SetString(c: Instance, vr: *const Vr, nvr: usize, v: *const Text, n: usize) -> Status;
+            fn fmi3SetBinary(c: Instance, vr: *const Vr, nvr: usize, sizes: *const usize,
+                v: *const Binary, n: usize) -> Status;
+            fn fmi3SetClock(c: Instance, vr: *const Vr, nvr: usize, v: *const Clock) -> Status;
+            fn fmi3GetNumberOfVariableDependencies(c: Instance, vr: Vr, n: *mut usize) -> Status;
+            fn fmi3GetVariableDependencies(c: Instance, dependent: Vr, element: *mut usize,
+                independents: *mut Vr, elements: *mut usize, kinds: *mut c_int, n: usize) -> Status;
+            fn fmi3GetFMUState(c: Instance, state: *mut FmuState) -> Status;
+            fn fmi3SetFMUState(c: Instance, state: FmuState) -> Status;
+            fn fmi3FreeFMUState(c: Instance, state: *mut FmuState) -> Status;
+            fn fmi3SerializedFMUStateSize(c: Instance, state: FmuState, size: *mut usize) -> Status;
+            fn fmi3SerializeFMUState(c: Instance, state: FmuState, bytes: *mut u8,
+                size: usize) -> Status;
+            fn fmi3DeserializeFMUState(c: Instance, bytes: *const u8, size: usize,
+                state: *mut FmuState) -> Status;
+            fn fmi3GetDirectionalDerivative(c: Instance, unknowns: *const Vr, n_unknowns: usize,
+                knowns: *const Vr, n_knowns: usize, seed: *const f64, n_seed: usize,
+                sensitivity: *mut f64, n_sensitivity: usize) -> Status;
+            fn fmi3GetAdjointDerivative(c: Instance, unknowns: *const Vr, n_unknowns: usize,
+                knowns: *const Vr, n_knowns: usize, seed: *const f64, n_seed: usize,
+                sensitivity: *mut f64, n_sensitivity: usize) -> Status;
+            fn fmi3EnterConfigurationMode(c: Instance) -> Status;
+            fn fmi3ExitConfigurationMode(c: Instance) -> Status;
+            fn fmi3GetIntervalDecimal(c: Instance, vr: *const Vr, nvr: usize, intervals: *mut f64,
+                qualifiers: *mut c_int) -> Status;
+            fn fmi3GetIntervalFraction(c: Instance, vr: *const Vr, nvr: usize, counters: *mut u64,
+                resolutions: *mut u64, qualifiers: *mut c_int) -> Status;
+            fn fmi3GetShiftDecimal(c: Instance, vr: *const Vr, nvr: usize, shifts: *mut f64) -> Status;
+            fn fmi3GetShiftFraction(c: Instance, vr: *const Vr, nvr: usize, counters: *mut u64,
+                resolutions: *mut u64) -> Status;
+            fn fmi3SetIntervalDecimal(c: Instance, vr: *const Vr, nvr: usize,
+                intervals: *const f64) -> Status;
+            fn fmi3SetIntervalFraction(c: Instance, vr: *const Vr, nvr: usize,
+                counters: *const u64, resolutions: *const u64) -> Status;
+            fn fmi3SetShiftDecimal(c: Instance, vr: *const Vr, nvr: usize, shifts: *const f64) -> Status;
+            fn fmi3SetShiftFraction(c: Instance, vr: *const Vr, nvr: usize, counters: *const u64,
+                resolutions: *const u64) -> Status;
+            fn fmi3EvaluateDiscreteStates(c: Instance) -> Status;
+            fn fmi3UpdateDiscreteStates(c: Instance, need_update: *mut Boolean,
+                terminate: *mut Boolean, nominals_changed: *mut Boolean,
+                values_changed: *mut Boolean, next_defined: *mut Boolean,
+                next: *mut f64) -> Status;
+            fn fmi3EnterContinuousTimeMode(c: Instance) -> Status;
+            fn fmi3CompletedIntegratorStep(c: Instance, no_set_prior: Boolean,
+                enter_event_mode: *mut Boolean, terminate: *mut Boolean) -> Status;
+            fn fmi3SetTime(c: Instance, time: f64) -> Status;
+            fn fmi3SetContinuousStates(c: Instance, x: *const f64, n: usize) -> Status;
+            fn fmi3GetContinuousStateDerivatives(c: Instance, dx: *mut f64, n: usize) -> Status;
+            fn fmi3GetEventIndicators(c: Instance, indicators: *mut f64, n: usize) -> Status;
+            fn fmi3GetContinuousStates(c: Instance, x: *mut f64, n: usize) -> Status;
+            fn fmi3GetNominalsOfContinuousStates(c: Instance, nominals: *mut f64, n: usize) -> Status;
+            fn fmi3GetNumberOfEventIndicators(c: Instance, n: *mut usize) -> Status;
+            fn fmi3GetNumberOfContinuousStates(c: Instance, n: *mut usize) -> Status;
+            fn fmi3EnterStepMode(c: Instance) -> Status;
+            fn fmi3GetOutputDerivatives(c: Instance, vr: *const Vr, nvr: usize, orders: *const i32,
+                v: *mut f64, n: usize) -> Status;
+            fn fmi3DoStep(c: Instance, t: f64, h: f64, no_set_prior: Boolean,
+                event_handling_needed: *mut Boolean, terminate: *mut Boolean,
+                early_return: *mut Boolean, last_successful_time: *mut f64) -> Status;
+            fn fmi3ActivateModelPartition(c: Instance, clock: Vr, activation_time: f64) -> Status;
+        }
+    };
+}
