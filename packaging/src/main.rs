@@ -115,6 +115,7 @@ FMU's results bit for bit. FMI 3.0 adds the independent variable <code>time</cod
 
 fn documentation(description: &str, rows: &[Row], fmi: &str) -> String {
     let major = &fmi[..1];
+    let platform = if major == "3" { "x86_64-linux" } else { "linux64" };
     let mut table = String::new();
     for r in rows {
         table.push_str(&format!(
@@ -135,7 +136,7 @@ table{{border-collapse:collapse}}td,th{{border:1px solid #aaa;padding:2px 6px;te
 pre{{background:#f4f4f4;padding:0.5em}}</style></head><body>
 <h1>BrakeGroan</h1>
 <p>{description}.</p>
-<p>FMI {fmi} Co-Simulation, platform <code>linux64</code> (built on Debian 12: needs glibc 2.34 or newer).
+<p>FMI {fmi} Co-Simulation, platform <code>{platform}</code> (built on Debian 12: needs glibc 2.34 or newer).
 Stick-slip switching is located exactly inside <code>fmi{major}DoStep</code>, whatever communication step
 the importer uses.</p>
 {WHICH_VERSION}

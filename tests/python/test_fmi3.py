@@ -342,7 +342,8 @@ def test_refusals_name_the_function_and_leave_the_instance_usable(unzipped3):
         with pytest.raises(FMICallException):
             slave.fmu.enterEventMode()           # eventModeUsed was false
         errors = [m[2] for m in slave.messages if m[0] >= 3]
-        assert any(e.startswith("fmi3GetFloat64") or "999" in e for e in errors), errors
+        assert any(e.startswith("fmi3GetFloat64: ") and "999" in e for e in errors), errors
+        assert any(e.startswith("fmi3SetFloat64: driveTorque = NaN") for e in errors), errors
         assert any(e.startswith("fmi3DoStep: currentCommunicationPoint") for e in errors), errors
         assert any(e.startswith("fmi3EnterEventMode: eventModeUsed") for e in errors), errors
         slave.fmu.doStep(0.0, H)
@@ -354,3 +355,24 @@ def test_refusals_name_the_function_and_leave_the_instance_usable(unzipped3):
 def test_a_wrong_instantiation_token_is_refused_with_a_message(unzipped3):
     with pytest.raises(Exception):
         Slave3(unzipped3, token="{00000000-1111-2222-3333-444444444444}")
+
+
+def test_readme_fmi3_example_prints_what_it_says(fmu3_path, capsys):
+    readme = (pathlib.Path(__file__).resolve().parents[2] / "README.md").read_text()
+    section = readme.split("## FMI 2.0 or FMI 3.0\n", 1)[1].split("\n## ", 1)[0]
+    code, printed = re.search(r"```python\n(.*?)```\n\nprints\n\n```text\n(.*?)```", section,
+                              re.S).groups()
+    code = code.replace('"target/fmu/fmi3/BrakeGroan.fmu"', repr(fmu3_path))
+    exec(compile(code, "README FMI 3.0 example", "exec"), {})
+    assert capsys.readouterr().out == printed
+
+
+def test_fmu_documentation_says_its_version_and_which_to_pick(fmu_path, fmu3_path):
+    for path, version, platform in [(fmu_path, "2.0", "linux64"),
+                                    (fmu3_path, "3.0", "x86_64-linux")]:
+        with zipfile.ZipFile(path) as z:
+            html = z.read("documentation/index.html").decode()
+        assert f"FMI {version} Co-Simulation, platform <code>{platform}</code>" in html
+        assert "<h2>FMI 2.0 or FMI 3.0</h2>" in html and "earlyReturnAllowed" in html
+        for v in read_model_description(fmu_path).modelVariables:
+            assert f"<code>{v.name}</code>" in html, v.name

@@ -68,10 +68,32 @@ struct CallbackLogger {
 // thread at a time as the standard requires.
 unsafe impl Send for CallbackLogger {}
 
+/// The calls the version-independent instance names by their FMI 2.0 names, and their FMI 3.0
+/// names: a message about one is about the FMI 3.0 function the importer called.
+const RENAMED_CALLS: [(&str, &str); 7] = [
+    ("fmi3GetReal:", "fmi3GetFloat64:"),
+    ("fmi3GetInteger:", "fmi3GetInt32:"),
+    ("fmi3SetReal:", "fmi3SetFloat64:"),
+    ("fmi3SetupExperiment:", "fmi3EnterInitializationMode:"),
+    ("fmi3SetFMUstate:", "fmi3SetFMUState:"),
+    ("fmi3GetRealOutputDerivatives:", "fmi3GetOutputDerivatives:"),
+    ("fmi3SetRealInputDerivatives:", "fmi3SetFloat64:"),
+];
+
+/// `message` with an FMI 2.0 call name at its start replaced by the FMI 3.0 one.
+fn fmi3_names(message: &str) -> std::borrow::Cow<'_, str> {
+    for (fmi2, fmi3) in RENAMED_CALLS {
+        if let Some(rest) = message.strip_prefix(fmi2) {
+            return format!("{fmi3}{rest}").into();
+        }
+    }
+    message.into()
+}
+
 impl Logger for CallbackLogger {
     fn log(&self, status: Status, category: &str, message: &str) {
         let category = CString::new(category).unwrap_or_default();
-        let message = CString::new(message.replace('\0', " ")).unwrap_or_default();
+        let message = CString::new(fmi3_names(message).replace('\0', " ")).unwrap_or_default();
         // SAFETY: the importer's callback; both strings live until it returns.
         unsafe {
             (self.callback)(
@@ -1147,4 +1169,24 @@ macro_rules! export_fmi3 {
             fn fmi3ActivateModelPartition(c: Instance, clock: Vr, activation_time: f64) -> Status;
         }
     };
+}
+
+#[cfg(test)]
+mod tests {
+    use super::fmi3_names;
+
+    #[test]
+    fn messages_name_the_fmi3_function() {
+        // FMI 3.0 replaces fmi2GetReal by the typed fmi3GetFloat64 and folds
+        // fmi2SetupExperiment into fmi3EnterInitializationMode.
+        assert_eq!(
+            fmi3_names("fmi3GetReal: no Real variable has value reference 9"),
+            "fmi3GetFloat64: no Real variable has value reference 9"
+        );
+        assert_eq!(
+            fmi3_names("fmi3SetupExperiment: startTime NaN is not finite"),
+            "fmi3EnterInitializationMode: startTime NaN is not finite"
+        );
+        assert_eq!(fmi3_names("fmi3DoStep: x"), "fmi3DoStep: x");
+    }
 }
