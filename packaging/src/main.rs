@@ -115,7 +115,11 @@ FMU's results bit for bit. FMI 3.0 adds the independent variable <code>time</cod
 
 fn documentation(description: &str, rows: &[Row], fmi: &str) -> String {
     let major = &fmi[..1];
-    let platform = if major == "3" { "x86_64-linux" } else { "linux64" };
+    let platform = if major == "3" {
+        "x86_64-linux"
+    } else {
+        "linux64"
+    };
     let mut table = String::new();
     for r in rows {
         table.push_str(&format!(

@@ -181,10 +181,9 @@ unsafe fn with_component<M: Model>(
 /// The capability flag of the XML that `call` needs and the model does not declare.
 fn missing_capability<M: Model>(call: Call, name: &str) -> Option<&'static str> {
     let capabilities = &M::description().capabilities;
-    let serializing = name.contains("Serializ");
     match call {
         Call::FmuState if !capabilities.can_get_and_set_fmu_state => Some("canGetAndSetFMUState"),
-        Call::FmuState if serializing && !capabilities.can_serialize_fmu_state => {
+        Call::FmuState if !capabilities.can_serialize_fmu_state && name.contains("Serializ") => {
             Some("canSerializeFMUState")
         }
         _ => None,
