@@ -7,7 +7,8 @@
 //! - [`model`]: the model for the generic FMI layer (`fmi-layer`): its variables, snapshot
 //!   payload and log texts;
 //! - [`fmi2`]: the FMI 2.0 C ABI, emitted by `fmi_layer::export_fmi2!` (all `unsafe` is the
-//!   layer's).
+//!   layer's). The FMI 3.0 binary is the `brakegroan-fmi3` crate, built without this crate's
+//!   `fmi2` feature so that it exports the fmi3 functions only.
 
 #![forbid(unsafe_code)]
 

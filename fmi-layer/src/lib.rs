@@ -1,4 +1,4 @@
-//! A generic FMI 2.0 Co-Simulation layer. A model implements one trait, [`Model`]: start
+//! A generic FMI 2.0 and FMI 3.0 Co-Simulation layer. A model implements one trait, [`Model`]: start
 //! values, get/set of its variables, initialization, `do_step`, optionally output derivatives,
 //! its FMU-state payload and its event log lines. The layer owns everything else:
 //!
@@ -6,9 +6,9 @@
 //! - [`instance`]: the FMI-version-independent instance: phases, clock and time rules, input
 //!   derivatives, argument checks of values, logging, FMU states;
 //! - [`state`]: the FMU-state envelope and its byte format around the model's payload;
-//! - [`fmi2`]: the FMI 2.0 C ABI and its call-sequence table, the only place with `unsafe`;
-//!   [`export_fmi2!`] emits a model's `extern "C"` symbols.
-//!
+//! - [`fmi2`]: the FMI 2.0 C ABI and its call-sequence table (with `fmi3` and the shared
+//!   pointer checks of `abi`, the only places with `unsafe`);
+//!   [`export_fmi2!`] emits a model's `extern "C"` symbols;
 //! - [`fmi3`]: the FMI 3.0 Co-Simulation C ABI beside it, on the same instance and model trait,
 //!   with its own state-machine table; [`export_fmi3!`] emits a model's symbols. The model
 //!   reports events inside a step through [`EventSink::event`]; the FMI 3.0 layer tells the
