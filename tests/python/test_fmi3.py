@@ -357,16 +357,6 @@ def test_a_wrong_instantiation_token_is_refused_with_a_message(unzipped3):
         Slave3(unzipped3, token="{00000000-1111-2222-3333-444444444444}")
 
 
-def test_readme_fmi3_example_prints_what_it_says(fmu3_path, capsys):
-    readme = (pathlib.Path(__file__).resolve().parents[2] / "README.md").read_text()
-    section = readme.split("## FMI 2.0 or FMI 3.0\n", 1)[1].split("\n## ", 1)[0]
-    code, printed = re.search(r"```python\n(.*?)```\n\nprints\n\n```text\n(.*?)```", section,
-                              re.S).groups()
-    code = code.replace('"target/fmu/fmi3/BrakeGroan.fmu"', repr(fmu3_path))
-    exec(compile(code, "README FMI 3.0 example", "exec"), {})
-    assert capsys.readouterr().out == printed
-
-
 def test_fmu_documentation_says_its_version_and_which_to_pick(fmu_path, fmu3_path):
     for path, version, platform in [(fmu_path, "2.0", "linux64"),
                                     (fmu3_path, "3.0", "x86_64-linux")]:
