@@ -11,7 +11,7 @@ import zipfile
 
 import numpy as np
 import pytest
-from fmpy import fmi3, read_model_description
+from fmpy import fmi3, read_model_description, simulate_fmu
 from fmpy.fmi1 import FMICallException
 from fmpy.validation import validate_fmu
 
@@ -149,11 +149,25 @@ def fmi3_run(slave: Slave3, restart_at_early_return=True):
     return real, np.array([r[1] for r in rows]), np.array([r[2] for r in rows]), returns
 
 
-def test_fmpy_validate_finds_no_problem(fmu3_path):
-    assert validate_fmu(fmu3_path) == []
+def pairs(fmu_path):
+    """(FMI 2.0 FMU, FMI 3.0 FMU) of every model the packaging step wrote."""
+    fmi2_dir = pathlib.Path(fmu_path).parent
+    found = [(fmi2_dir / p.name, p) for p in sorted((fmi2_dir / "fmi3").glob("*.fmu"))]
+    assert {p.name for _, p in found} >= {"BrakeGroan.fmu", "HydraulicBrake.fmu"}, found
+    return found
 
 
-def test_every_fmi2_variable_is_in_the_fmi3_description(fmu_path, fmu3_path):
+def test_fmpy_validate_finds_no_problem(fmu_path):
+    for _, fmu3 in pairs(fmu_path):
+        assert validate_fmu(str(fmu3)) == [], fmu3
+
+
+def test_every_fmi2_variable_is_in_the_fmi3_description(fmu_path):
+    for fmu2, fmu3 in pairs(fmu_path):
+        same_variables(str(fmu2), str(fmu3))
+
+
+def same_variables(fmu_path, fmu3_path):
     # FMI 3.0 section 2.4.7: typed variables; Real -> Float64, Integer -> Int32.
     md2, md3 = read_model_description(fmu_path), read_model_description(fmu3_path)
     assert md3.fmiVersion == "3.0" and md3.guid == md2.guid
@@ -169,10 +183,12 @@ def test_every_fmi2_variable_is_in_the_fmi3_description(fmu_path, fmu3_path):
     assert [(v.name, v.causality, v.valueReference) for v in by_name.values()] == \
         [("time", "independent", 0)]
     assert {u.name for u in md3.unitDefinitions} == {u.name for u in md2.unitDefinitions}
-    cs = md3.coSimulation
-    assert cs.providesIntermediateUpdate and cs.canReturnEarlyAfterIntermediateUpdate
+    cs, cs2 = md3.coSimulation, md2.coSimulation
+    assert cs.providesIntermediateUpdate and cs.hasEventMode
     # (fmpy reads FMI 3.0's canGetAndSetFMUState into its FMI 2.0 attribute name.)
-    assert cs.hasEventMode and cs.canGetAndSetFMUstate and cs.canSerializeFMUstate
+    assert (cs.canGetAndSetFMUstate, cs.canSerializeFMUstate) == \
+        (cs2.canGetAndSetFMUstate, cs2.canSerializeFMUstate)
+    assert cs.canReturnEarlyAfterIntermediateUpdate == cs2.canGetAndSetFMUstate
     assert [u.variable.name for u in md3.outputs] == [u.variable.name for u in md2.outputs]
 
 
@@ -186,16 +202,36 @@ def defined_symbols(library) -> set:
             if re.match(r"[0-9a-f]{16} ", line) and "*UND*" not in line}
 
 
-def test_library_exports_every_fmi3_function_and_no_fmi2_one(unzipped3):
+def test_library_exports_every_fmi3_function_and_no_fmi2_one(fmu_path, tmp_path):
     # fmpy resolves every fmi3* function it binds when it loads the library.
     names = set()
     for cls in (fmi3._FMU3, fmi3.FMU3Slave):
         names |= {n for n, _ in inspect.getmembers(cls, inspect.isfunction)
                   if n.startswith("fmi3") and n in vars(cls)}
-    library = pathlib.Path(unzipped3, "binaries", "x86_64-linux", "BrakeGroan.so")
-    exported = defined_symbols(library)
-    assert {n for n in exported if n.startswith("fmi")} == names, \
-        (sorted(names - exported), sorted(exported - names))
+    assert len(names) == 75 and "fmi3DoStep" in names
+    for _, fmu3 in pairs(fmu_path):
+        with zipfile.ZipFile(fmu3) as z:
+            entry = f"binaries/x86_64-linux/{fmu3.stem}.so"
+            library = z.extract(entry, tmp_path / fmu3.stem)
+        exported = defined_symbols(library)
+        assert {n for n in exported if n.startswith("fmi")} == names, \
+            (fmu3, sorted(names - exported), sorted(exported - names))
+
+
+def test_hydraulic_brake_fmi3_gives_the_fmi2_results_bit_for_bit(fmu_path):
+    # The second model on the layer: a pedal force ramp through both versions, fmpy's loop.
+    fmu2 = pathlib.Path(fmu_path).parent / "HydraulicBrake.fmu"
+    fmu3 = fmu2.parent / "fmi3" / fmu2.name
+    t = np.arange(0.0, 0.5 + 1e-9, 1e-3)
+    pedal = np.array(list(zip(t, np.minimum(t, 0.2) * 1000.0)),
+                     dtype=[("time", float), ("pedalForce", float)])
+    names = [v.name for v in read_model_description(str(fmu2)).modelVariables
+             if v.causality == "output"]
+    runs = [simulate_fmu(str(f), stop_time=0.5, output_interval=1e-3, input=pedal,
+                         output=names) for f in (fmu2, fmu3)]
+    assert runs[0]["brakeNormalForce"].max() > 100.0, "the pads clamp"
+    for name in names:
+        assert np.array_equal(runs[0][name], runs[1][name]), name
 
 
 def test_without_early_return_the_results_are_the_fmi2_results_bit_for_bit(unzipped3, reference):
