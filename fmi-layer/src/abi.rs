@@ -95,6 +95,25 @@ pub(crate) unsafe fn set_debug_logging<M: Model>(
     instance.set_debug_logging(logging_on, &names)
 }
 
+/// `GetBoolean` into the ABI's boolean type (`yes`/`no`), one value at a time, without
+/// allocating.
+pub(crate) fn get_booleans<T: Copy, M: Model>(
+    instance: &mut Instance<M>,
+    vrs: &[u32],
+    values: &mut [T],
+    (yes, no): (T, T),
+) -> Status {
+    for (vr, value) in vrs.iter().zip(values.iter_mut()) {
+        let mut b = [false];
+        let status = instance.get_boolean(std::slice::from_ref(vr), &mut b);
+        if status != Status::Ok {
+            return status;
+        }
+        *value = if b[0] { yes } else { no };
+    }
+    Status::Ok
+}
+
 /// The index in `states` of the FMU state `handle`, compared by address only.
 fn state_index<M: Model>(states: &States<M>, handle: *mut c_void) -> Option<usize> {
     states

@@ -436,16 +436,7 @@ pub unsafe fn fmi2GetBoolean<M: Model>(
             nvr,
             value,
             |instance, vrs, values| {
-                // fmi2Boolean is a C int: convert one value at a time, without allocating.
-                for (vr, value) in vrs.iter().zip(values.iter_mut()) {
-                    let mut b = [false];
-                    let status = instance.get_boolean(std::slice::from_ref(vr), &mut b);
-                    if status != Status::Ok {
-                        return status;
-                    }
-                    *value = if b[0] { FMI2_TRUE } else { FMI2_FALSE };
-                }
-                Status::Ok
+                abi::get_booleans(instance, vrs, values, (FMI2_TRUE, FMI2_FALSE))
             },
         )
     }

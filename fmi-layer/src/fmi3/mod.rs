@@ -583,18 +583,7 @@ pub unsafe fn fmi3GetBoolean<M: Model>(
             nvr,
             value,
             nv,
-            |instance, vrs, values| {
-                // fmi3Boolean is a C bool: convert one value at a time, without allocating.
-                for (vr, value) in vrs.iter().zip(values.iter_mut()) {
-                    let mut b = [false];
-                    let status = instance.get_boolean(std::slice::from_ref(vr), &mut b);
-                    if status != Status::Ok {
-                        return status;
-                    }
-                    *value = if b[0] { TRUE } else { FALSE };
-                }
-                Status::Ok
-            },
+            |instance, vrs, values| abi::get_booleans(instance, vrs, values, (TRUE, FALSE)),
         )
     }
 }
