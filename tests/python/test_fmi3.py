@@ -54,12 +54,12 @@ class Slave3:
     """One FMU3Slave instance with recording logMessage and intermediateUpdate callbacks."""
 
     def __init__(self, unzipdir, event_mode=False, early_return=False, ask=None,
-                 token=None):
+                 token=None, messages=None):
         """ask(time) -> None (no early return) or the earlyReturnTime to request; with ask
         None no intermediateUpdate callback is given at all."""
         md = read_model_description(unzipdir)
         self.vr = {v.name: v.valueReference for v in md.modelVariables}
-        self.messages = []
+        self.messages = [] if messages is None else messages   # given: kept if this raises
         self.updates = []      # (intermediateUpdateTime, canReturnEarly)
         self.ask = ask
         self.event_mode = event_mode
@@ -389,8 +389,12 @@ def test_refusals_name_the_function_and_leave_the_instance_usable(unzipped3):
 
 
 def test_a_wrong_instantiation_token_is_refused_with_a_message(unzipped3):
+    messages = []
     with pytest.raises(Exception):
-        Slave3(unzipped3, token="{00000000-1111-2222-3333-444444444444}")
+        Slave3(unzipped3, token="{00000000-1111-2222-3333-444444444444}", messages=messages)
+    assert [m[0] for m in messages] == [3], messages
+    assert messages[0][2].startswith("fmi3InstantiateCoSimulation: instantiationToken "
+                                     "{00000000-1111-2222-3333-444444444444} does not match")
 
 
 def test_fmu_documentation_says_its_version_and_which_to_pick(fmu_path, fmu3_path):
