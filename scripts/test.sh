@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
-# Runs every test: formatting, lints, Rust unit and integration tests, then the fmpy/SciPy suite
-# against the packaged FMU. Creates the pinned Python venv (.venv) on first use; it holds
-# cargo-zigbuild and zig, with which the FMU is built against glibc 2.17.
+# Runs every test: formatting, lints, Rust unit and integration tests (the slow ones in release),
+# then the fmpy/SciPy suite against the packaged FMUs. Creates the pinned Python venv (.venv) on
+# first use; it holds cargo-zigbuild and zig, with which the FMUs are built against glibc 2.17.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
@@ -12,6 +12,9 @@ echo "== cargo clippy -D warnings"
 cargo clippy --workspace --all-targets -- -D warnings
 echo "== cargo test"
 cargo test --workspace
+# Tests too slow for a debug build run once optimized (they are ignored in debug).
+echo "== cargo test --release: the slow tests"
+cargo test --release --test abi_robustness -- thousand_second_steps
 echo "== Python venv"
 python="$(scripts/python-env.sh | tail -n 1)"
 echo "== package the FMUs (glibc 2.17 baseline)"

@@ -9,6 +9,8 @@
 //! which `scripts/python-env.sh` installs into `.venv/`. Without it (or with `--host-glibc`)
 //! they are built against this machine's glibc, with a warning.
 //!
+//! Then, with both FMUs packed, it writes `BrakeSystem.ssp` beside them (ssp.rs).
+//!
 //! Each model is packed a second time as an FMI 3.0 FMU into `fmi3/` of the same directory:
 //! its FMI 3.0 cdylib (built on its own, so that it exports the fmi3 functions only) as
 //! `binaries/x86_64-linux/<model>.so`, and a modelDescription.xml generated from the FMI 2.0
@@ -18,6 +20,8 @@
 
 mod fmi3;
 mod pages;
+
+mod ssp;
 
 use quick_xml::events::Event;
 use quick_xml::{Reader, XmlVersion};
@@ -487,6 +491,7 @@ fn run() -> Result<Vec<PathBuf>, String> {
         .iter()
         .map(|m| pack(m, &root, &library, &dir, &FMI2))
         .collect::<Result<Vec<_>, _>>()?;
+    ssp::write_brake_system(&dir)?;
 
     // FMI 3.0: built by a cargo run of its own, so that the models' fmi2 features stay off
     // and the FMI 3.0 libraries export the fmi3 functions only.

@@ -16,6 +16,7 @@ import pytest
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 README = (ROOT / "README.md").read_text()
 FMU_IN_README = "target/fmu/BrakeGroan.fmu"
+SSP_IN_README = "target/fmu/BrakeSystem.ssp"  # packaging writes it beside the FMU
 # Commands that take minutes (or run this very suite): checked, not run. scripts/main.sh is run
 # by test_paper.py.
 SLOW_SCRIPTS = {"scripts/main.sh", "scripts/test.sh", "scripts/fuzz.sh", "scripts/valgrind.sh"}
@@ -48,8 +49,9 @@ def test_every_python_snippet_prints_what_the_readme_says(fmu_path):
     for number, (code, expected) in enumerate(blocks, 1):
         out = io.StringIO()
         with contextlib.redirect_stdout(out):
-            exec(compile(code.replace(FMU_IN_README, fmu_path), f"README python block {number}",
-                         "exec"), namespace)
+            code = code.replace(FMU_IN_README, fmu_path).replace(
+                SSP_IN_README, str(pathlib.Path(fmu_path).with_name("BrakeSystem.ssp")))
+            exec(compile(code, f"README python block {number}", "exec"), namespace)
         assert expected is not None, f"python block {number}: the README shows no output"
         assert out.getvalue() == expected, (number, out.getvalue(), expected)
 
@@ -111,6 +113,8 @@ def test_every_shell_command_runs_or_exists_with_its_options(fmu_path, tmp_path)
         runnable = command.replace(FMU_IN_README, "\0").replace(
             FMU_IN_README[:-4], shlex.quote(str(tmp_path / "unpacked"))).replace(
             "\0", shlex.quote(fmu_path))
+        # What a command writes into the working directory goes to the temporary one instead.
+        runnable = runnable.replace("--ssv MT.ssv", "--ssv " + shlex.quote(str(tmp_path / "MT.ssv")))
         run = subprocess.run(runnable, shell=True, cwd=ROOT, capture_output=True, text=True,
                              timeout=600)
         assert run.returncode == 0, (command, run.stdout[-2000:], run.stderr[-2000:])
@@ -122,3 +126,16 @@ def test_every_shell_command_runs_or_exists_with_its_options(fmu_path, tmp_path)
     needed = set(re.findall(r"\[(lib[^\]]+|ld-linux[^\]]+)\]", outputs["readelf -d"]))
     assert needed == {"libm.so.6", "libc.so.6", "ld-linux-x86-64.so.2", "libpthread.so.0",
                       "libdl.so.2"}, needed
+
+
+def test_coupling_snippet_prints_hydraulic_brakes_static_pad_force(fmu_path):
+    """After 0.5 s at a held 40 N pedal the coupled system's pad force is HydraulicBrake's own
+    static one at 40 N (found by initializing the FMU alone at that pedal force)."""
+    import sys
+    sys.path.insert(0, str(ROOT / "scripts" / "coupling"))
+    import coupling
+    section = README.split("## Coupling BrakeGroan with your own hydraulic model")[1].split("\n## ")[0]
+    printed = float(re.search(r"```text\n([0-9.]+) N pad force", section).group(1))
+    ssp = coupling.ssp_beside(fmu_path)
+    static = coupling.StaticBrake(coupling.hydraulic_fmu_in(ssp)).normal_force(40.0)
+    assert printed == pytest.approx(static, abs=0.05)
