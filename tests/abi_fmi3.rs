@@ -193,7 +193,7 @@ fn release(fmu: &Fmu3, h: f64, end: f64) -> (Vec<f64>, Vec<f64>) {
 }
 
 #[test]
-fn early_return_stops_just_past_each_switch_of_the_full_step() {
+fn early_return_stops_at_each_switch_of_the_full_step() {
     let inputs = [paper_force(0.0), 76.8, 0.0];
     // Reference: the full steps, reporting each switch through intermediate update.
     let full = Fmu3::running(&inputs, true, Some(Answer::Continue));
@@ -206,11 +206,11 @@ fn early_return_stops_just_past_each_switch_of_the_full_step() {
     let early = Fmu3::running(&inputs, true, Some(Answer::ReturnEarly));
     let (returns, end_early) = release(&early, 1e-3, 0.5);
     assert_eq!(returns.len(), switches.len());
+    // Each switch taken before the return (reported once, not again when the step goes on),
+    // at its time up to EVENT_TOLERANCE and the rounding of the clock.
+    assert_eq!(early.updates().len(), switches.len());
     for (r, s) in returns.iter().zip(&switches) {
-        assert!(
-            *r >= *s && r - s <= EVENT_TOLERANCE,
-            "returned {r}, switch {s}"
-        );
+        assert!((r - s).abs() <= EVENT_TOLERANCE, "returned {r}, switch {s}");
     }
     for (a, b) in end_early.iter().zip(&end_full) {
         assert!((a - b).abs() <= 1e-9 * (1.0 + b.abs()), "{a} vs {b}");

@@ -268,14 +268,16 @@ def test_early_return_at_every_switch_returns_the_switch_times(unzipped3, refere
     assert len(times) == len(inside), (times, inside)
     assert np.max(np.abs(times - inside)) <= 1e-12
     # Unrounded: the switch times of the full steps (intermediate update), within the FMU's
-    # EVENT_TOLERANCE (1e-13 s) and never before them (the switch is taken).
+    # EVENT_TOLERANCE (1e-13 s); each switch is taken before the return (reported once, not
+    # again when the master goes on).
     full = Slave3(unzipped3, ask=lambda t: None)
     try:
         fmi3_run(full)
     finally:
         full.free()
     ahead = times - np.array([u[0] for u in full.updates])
-    assert np.all(ahead >= 0.0) and np.max(ahead) <= 1e-13, ahead
+    assert np.max(np.abs(ahead)) <= 1e-13, ahead
+    assert len(slave.updates) == len(full.updates)
     assert not any(event for _, event in returns), "no event mode: no eventHandlingNeeded"
     assert warnings == []
     # Restarting at lastSuccessfulTime with the same inputs: the run without early return, up

@@ -10,8 +10,9 @@ use crate::instance::Instance;
 use crate::log::{Category, Status};
 use crate::model::{EventSink, Flow, Model};
 
-/// How far past an event the shortened step may end (seconds): the step is lengthened by
-/// doubling ulps until the solver takes the event, at most this much.
+/// How far from an event the shortened step may end (seconds): the step is lengthened by
+/// doubling ulps until the solver takes the event, at most this much (the clock's rounding of
+/// start + length can put the end an ulp before the event's time in the full step).
 pub const EVENT_TOLERANCE: f64 = 1e-13;
 
 /// What the importer answered at an event (`fmi3IntermediateUpdateCallback`).
