@@ -10,13 +10,17 @@ mod calls;
 
 pub use calls::{Call, CallSequence};
 
-use crate::abi::{self, States, input_slice, output_slice, panic_message, text, try_status};
 use crate::description::ModelDescription;
 use crate::instance::Instance;
 use crate::log::{Category, Logger, Silent, Status};
 use crate::model::Model;
-use std::ffi::{CString, c_char, c_int, c_uint, c_void};
+use crate::state::FmuState;
+use std::cell::Cell;
+use std::collections::HashMap;
+use std::ffi::{CStr, CString, c_char, c_int, c_uint, c_void};
 use std::panic::{AssertUnwindSafe, catch_unwind};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering::Relaxed};
+use std::sync::{Mutex, Once};
 
 pub type Fmi2Component = *mut c_void;
 pub type Fmi2Status = c_int;
@@ -51,6 +55,7 @@ fn status_code(status: Status) -> Fmi2Status {
 }
 
 /// Forwards messages to the importer's logger callback.
+#[derive(Clone)]
 struct CallbackLogger {
     callback: LoggerCallback,
     environment: *mut c_void,
@@ -79,13 +84,32 @@ impl Logger for CallbackLogger {
     }
 }
 
+/// The FMU states an instance handed out, by address: the address is the handle the importer
+/// holds (boxed, so it never moves), found and freed in O(1) without reading through it.
+type States<M> = HashMap<usize, Box<FmuState<<M as Model>::Payload>>>;
+
 /// What an `fmi2Component` points to. The magic number catches a freed or foreign pointer
 /// in the common cases before it is used. The instance owns the FMU states it handed out, so
 /// fmi2FreeInstance frees those the importer left, and a state pointer is recognised by
 /// identity, never by reading through it.
+///
+/// A call from inside the importer's logger callback on the same instance (which the standard
+/// does not allow, but a buggy importer does) finds `entry` set and is refused through `guard`,
+/// a copy of the logger: it never touches the instance the outer call is using. Its fields are
+/// reached through the raw pointer one at a time, never as one `&mut Component`.
 #[repr(C)] // magic first, where a foreign pointer's check reads the fewest bytes
 struct Component<M: Model> {
     magic: u64,
+    /// While a call runs: where it entered the stack (an address in its frame); 0 when idle.
+    /// The busy flag of the re-entrancy check, and what the panic hook recognises a panic of
+    /// this call by. Atomic only because the hook reads it from whichever thread panics.
+    entry: AtomicUsize,
+    /// fmi2FreeInstance came from inside the logger: the outer call frees when it returns.
+    free_pending: bool,
+    /// A re-entrant call's refusal is being logged: a logger that calls back again from that
+    /// message is refused silently, so the nesting ends there.
+    refusing: AtomicBool,
+    guard: Option<CallbackLogger>,
     instance: Instance<M>,
     states: States<M>,
 }
@@ -93,14 +117,112 @@ struct Component<M: Model> {
 const MAGIC: u64 = 0x4252_414b_4547_524e;
 
 /// The component behind `c`, if `c` looks like one of ours.
-unsafe fn component<'a, M: Model>(c: Fmi2Component) -> Option<&'a mut Component<M>> {
+unsafe fn component<M: Model>(c: Fmi2Component) -> Option<*mut Component<M>> {
     // The magic is read through a u64 first: a foreign pointer is never taken for a whole
     // component before it passed.
     let magic = unsafe { (c as *const u64).as_ref()? };
     if *magic != MAGIC {
         return None;
     }
-    unsafe { (c as *mut Component<M>).as_mut() }
+    Some(c as *mut Component<M>)
+}
+
+/// Refuses a call that arrived while another call on the same instance runs (from inside the
+/// logger callback), through the guard's copy of the logger.
+#[cold]
+unsafe fn refuse_reentrant<M: Model>(component: *mut Component<M>, name: &str) -> Fmi2Status {
+    let refusing = unsafe { &(*component).refusing };
+    if refusing.swap(true, Relaxed) {
+        return FMI2_ERROR;
+    }
+    if let Some(logger) = unsafe { &(*component).guard } {
+        logger.log(
+            Status::Error,
+            Category::StatusError.name(),
+            &format!(
+                "fmi2{name}: called from inside the logger callback while another call on this \
+                 instance runs; refused (the standard allows no calls on an instance from its \
+                 callbacks)"
+            ),
+        );
+    }
+    refusing.store(false, Relaxed);
+    FMI2_ERROR
+}
+
+thread_local! {
+    /// Whether this thread is in fmi2Instantiate or fmi2FreeInstance (calls without an
+    /// instance's `entry` to mark): the panic hook stays silent then.
+    static IN_CALL: Cell<bool> = const { Cell::new(false) };
+}
+
+/// The addresses of the `entry` fields of every live instance, for the panic hook (changed by
+/// fmi2Instantiate and fmi2FreeInstance only, never per call).
+static LIVE: Mutex<Vec<usize>> = Mutex::new(Vec::new());
+
+/// How far below a call's entry a panic inside that call is at most (the model's frames and
+/// the unwinder's: kilobytes). Another thread's stack is a mapping of its own, megabytes away.
+const CALL_DEPTH: usize = 1 << 20;
+
+/// An address in the caller's stack frame.
+#[inline(always)]
+fn stack_address() -> usize {
+    let marker = 0u8;
+    std::hint::black_box(&marker) as *const u8 as usize
+}
+
+/// Whether the panicking thread is inside one of the layer's calls: a live instance's call
+/// entered the stack just above the panic, or the thread is in fmi2Instantiate or
+/// fmi2FreeInstance. The per-call mark is the re-entrancy flag's one store: no thread-local
+/// lookup per call.
+fn panicking_inside_a_call() -> bool {
+    if IN_CALL.with(Cell::get) {
+        return true;
+    }
+    let here = stack_address();
+    // try_lock: a panic while the list is held (in fmi2Instantiate, marked above) never waits.
+    let Ok(live) = LIVE.try_lock() else {
+        return false;
+    };
+    live.iter().any(|&entry| {
+        // SAFETY: the list holds the entries of live components only; a component leaves it
+        // under this lock before it is freed.
+        let at = unsafe { &*(entry as *const AtomicUsize) }.load(Relaxed);
+        at != 0 && here < at && at - here < CALL_DEPTH
+    })
+}
+
+/// Installs, once, a panic hook that is silent for panics inside the layer's calls (each is
+/// caught and reported through the importer's logger as fmi2Fatal) and hands every other
+/// panic to the hook that was installed before, so a Rust host's own panics print as before.
+fn install_quiet_panic_hook() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        let previous = std::panic::take_hook();
+        std::panic::set_hook(Box::new(move |info| {
+            if !panicking_inside_a_call() {
+                previous(info);
+            }
+        }));
+    });
+}
+
+/// Runs `f` with this thread marked as inside a layer call, restoring the mark afterwards.
+fn in_call<R>(f: impl FnOnce() -> R) -> R {
+    IN_CALL.with(|flag| {
+        let outer = flag.replace(true);
+        let result = f();
+        flag.set(outer);
+        result
+    })
+}
+
+fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
+    payload
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| payload.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "unknown panic".into())
 }
 
 /// Runs `body` on the instance behind `c` once the call sequence allows `call`; a panic becomes
@@ -126,24 +248,54 @@ unsafe fn with_states<M: Model>(
     let Some(component) = (unsafe { component::<M>(c) }) else {
         return FMI2_ERROR;
     };
-    let Component {
-        instance, states, ..
-    } = component;
-    if let Err(status) = instance.check(call, name) {
-        return status_code(status);
+    // SAFETY: `component` passed the magic check; each field is borrowed on its own, so a
+    // re-entrant call reading `entry` or `guard` aliases nothing the outer call holds.
+    let entry = unsafe { &(*component).entry };
+    if entry.load(Relaxed) != 0 {
+        return unsafe { refuse_reentrant(component, name) };
     }
-    if let Some(flag) = missing_capability::<M>(call) {
-        return status_code(
-            instance.refuse(name, &format!("{flag} is false in the modelDescription")),
-        );
+    entry.store(stack_address(), Relaxed);
+    let instance = unsafe { &mut (*component).instance };
+    let states = unsafe { &mut (*component).states };
+    let status = {
+        catch_unwind(AssertUnwindSafe(|| {
+            if let Err(status) = instance.check(call, name) {
+                return status;
+            }
+            if let Some(flag) = missing_capability::<M>(call) {
+                return instance.refuse(name, &format!("{flag} is false in the modelDescription"));
+            }
+            body(instance, states)
+        }))
+        .unwrap_or_else(|payload| {
+            instance.fail(
+                name,
+                &format!("internal error: {}", panic_message(payload.as_ref())),
+            )
+        })
+    };
+    entry.store(0, Relaxed);
+    if unsafe { (*component).free_pending } {
+        unsafe { free_component(component) };
     }
-    match catch_unwind(AssertUnwindSafe(|| body(instance, states))) {
-        Ok(status) => status_code(status),
-        Err(payload) => status_code(instance.fail(
-            name,
-            &format!("internal error: {}", panic_message(payload.as_ref())),
-        )),
-    }
+    status_code(status)
+}
+
+/// Frees a component allocated by fmi2Instantiate.
+unsafe fn free_component<M: Model>(component: *mut Component<M>) {
+    let _ = in_call(|| {
+        catch_unwind(AssertUnwindSafe(|| unsafe {
+            let entry = &(*component).entry as *const AtomicUsize as usize;
+            let mut live = LIVE.lock().unwrap_or_else(|e| e.into_inner());
+            if let Some(k) = live.iter().position(|&e| e == entry) {
+                live.swap_remove(k);
+            }
+            drop(live);
+            (*component).magic = 0;
+            // SAFETY: allocated by fmi2Instantiate with Box::into_raw, and no call uses it now.
+            drop(Box::from_raw(component));
+        }))
+    });
 }
 
 /// The capability flag of the XML that `call` needs and the model does not declare.
@@ -163,6 +315,50 @@ fn missing_capability<M: Model>(call: Call) -> Option<&'static str> {
             Some("canSerializeFMUstate")
         }
         _ => None,
+    }
+}
+
+/// `ptr[0..n]` as a slice; refuses NULL with `n > 0`.
+unsafe fn input_slice<'a, T, M: Model>(
+    instance: &Instance<M>,
+    name: &str,
+    what: &str,
+    ptr: *const T,
+    n: usize,
+) -> Result<&'a [T], Status> {
+    if n == 0 {
+        Ok(&[])
+    } else if ptr.is_null() {
+        Err(instance.refuse(name, &format!("{what} is NULL with {n} elements")))
+    } else {
+        // SAFETY: the importer promises n readable elements.
+        Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
+    }
+}
+
+unsafe fn output_slice<'a, T, M: Model>(
+    instance: &Instance<M>,
+    name: &str,
+    what: &str,
+    ptr: *mut T,
+    n: usize,
+) -> Result<&'a mut [T], Status> {
+    if n == 0 {
+        Ok(&mut [])
+    } else if ptr.is_null() {
+        Err(instance.refuse(name, &format!("{what} is NULL with {n} elements")))
+    } else {
+        // SAFETY: the importer promises n writable elements.
+        Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
+    }
+}
+
+/// A C string argument, if present and UTF-8.
+unsafe fn text<'a>(s: Fmi2String) -> Option<&'a str> {
+    if s.is_null() {
+        None
+    } else {
+        unsafe { CStr::from_ptr(s) }.to_str().ok()
     }
 }
 
@@ -206,6 +402,15 @@ fn resource_path(uri: &str) -> Result<std::path::PathBuf, String> {
     Ok(std::path::PathBuf::from(path))
 }
 
+macro_rules! try_status {
+    ($e:expr) => {
+        match $e {
+            Ok(v) => v,
+            Err(status) => return status,
+        }
+    };
+}
+
 pub fn fmi2GetTypesPlatform() -> *const c_char {
     c"default".as_ptr()
 }
@@ -223,72 +428,94 @@ pub unsafe fn fmi2Instantiate<M: Model>(
     _visible: Fmi2Boolean,
     logging_on: Fmi2Boolean,
 ) -> Fmi2Component {
-    let result = catch_unwind(|| {
-        // SAFETY: the importer passes a valid callbacks struct or NULL.
-        let functions = unsafe { functions.as_ref() }?;
-        let name = unsafe { text(instance_name) }.unwrap_or("");
-        let logger: Box<dyn Logger> = match functions.logger {
-            Some(callback) => Box::new(CallbackLogger {
+    install_quiet_panic_hook();
+    let result = in_call(|| {
+        catch_unwind(|| {
+            // SAFETY: the importer passes a valid callbacks struct or NULL.
+            let functions = unsafe { functions.as_ref() }?;
+            // A name that is not UTF-8 is taken as it reads, invalid bytes replaced (it only
+            // labels log messages).
+            let name = if instance_name.is_null() {
+                Default::default()
+            } else {
+                unsafe { CStr::from_ptr(instance_name) }.to_string_lossy()
+            };
+            let guard = functions.logger.map(|callback| CallbackLogger {
                 callback,
                 environment: functions.component_environment,
-                instance_name: CString::new(if name.is_empty() { "?" } else { name })
+                instance_name: CString::new(if name.is_empty() { "?" } else { &*name })
                     .unwrap_or_default(),
-            }),
-            None => Box::new(Silent),
-        };
-        let md: &ModelDescription = M::description();
-        let instance = Instance::<M>::new("fmi2", logger, logging_on != FMI2_FALSE);
-        let problem = if name.is_empty() {
-            Some("instanceName is NULL or empty".to_string())
-        } else if fmu_type != FMI2_COSIMULATION {
-            Some(format!(
-                "fmuType {fmu_type} is not fmi2CoSimulation ({FMI2_COSIMULATION}): {} supports Co-Simulation only",
-                md.model_identifier
-            ))
-        } else {
-            match unsafe { text(fmu_guid) } {
-                Some(guid) if guid == md.guid => None,
-                guid => Some(format!(
-                    "fmuGUID {} does not match this binary's {}: the modelDescription.xml and binary are of different versions",
-                    guid.unwrap_or("(NULL)"),
-                    md.guid
-                )),
+            });
+            let logger: Box<dyn Logger> = match &guard {
+                Some(logger) => Box::new(logger.clone()),
+                None => Box::new(Silent),
+            };
+            let md: &ModelDescription = M::description();
+            let instance = Instance::<M>::new("fmi2", logger, logging_on != FMI2_FALSE);
+            let problem = if name.is_empty() {
+                Some("instanceName is NULL or empty".to_string())
+            } else if fmu_type != FMI2_COSIMULATION {
+                Some(format!(
+                    "fmuType {fmu_type} is not fmi2CoSimulation ({FMI2_COSIMULATION}): {} supports Co-Simulation only",
+                    md.model_identifier
+                ))
+            } else {
+                match unsafe { text(fmu_guid) } {
+                    Some(guid) if guid == md.guid => None,
+                    guid => Some(format!(
+                        "fmuGUID {} does not match this binary's {}: the modelDescription.xml and binary are of different versions",
+                        guid.unwrap_or("(NULL)"),
+                        md.guid
+                    )),
+                }
+            };
+            if let Some(problem) = problem {
+                instance.refuse("Instantiate", &problem);
+                return None;
             }
-        };
-        if let Some(problem) = problem {
-            instance.refuse("Instantiate", &problem);
-            return None;
-        }
-        // The model needs no resources; a location that is not a file URI is only worth a note.
-        if !fmu_resource_location.is_null()
-            && let Err(e) = unsafe { text(fmu_resource_location) }
-                .ok_or_else(|| "is not UTF-8".to_string())
-                .and_then(resource_path)
-        {
-            instance.log(
-                Status::Warning,
-                Category::StatusWarning,
-                &format!("fmi2Instantiate: fmuResourceLocation {e}; the model needs no resources"),
-            );
-        }
-        let component = Box::new(Component {
-            magic: MAGIC,
-            instance,
-            states: Vec::new(),
-        });
-        Some(Box::into_raw(component) as Fmi2Component)
+            // The model needs no resources; a location that is not a file URI is only worth a note.
+            if !fmu_resource_location.is_null()
+                && let Err(e) = unsafe { text(fmu_resource_location) }
+                    .ok_or_else(|| "is not UTF-8".to_string())
+                    .and_then(resource_path)
+            {
+                instance.log(
+                    Status::Warning,
+                    Category::StatusWarning,
+                    &format!(
+                        "fmi2Instantiate: fmuResourceLocation {e}; the model needs no resources"
+                    ),
+                );
+            }
+            let component = Box::new(Component {
+                magic: MAGIC,
+                entry: AtomicUsize::new(0),
+                free_pending: false,
+                refusing: AtomicBool::new(false),
+                guard,
+                instance,
+                states: HashMap::new(),
+            });
+            let entry = &component.entry as *const AtomicUsize as usize;
+            LIVE.lock().unwrap_or_else(|e| e.into_inner()).push(entry);
+            Some(Box::into_raw(component) as Fmi2Component)
+        })
     });
     result.ok().flatten().unwrap_or(std::ptr::null_mut())
 }
 
+/// Frees the instance; called from inside the logger while another call on the instance runs,
+/// the free is deferred to the end of that call (the importer gave the instance up either way).
 pub unsafe fn fmi2FreeInstance<M: Model>(c: Fmi2Component) {
-    let _ = catch_unwind(|| {
-        if let Some(component) = unsafe { component::<M>(c) } {
-            component.magic = 0;
-            // SAFETY: allocated by fmi2Instantiate with Box::into_raw.
-            drop(unsafe { Box::from_raw(component as *mut Component<M>) });
+    if let Some(component) = unsafe { component::<M>(c) } {
+        unsafe {
+            if (*component).entry.load(Relaxed) != 0 {
+                (*component).free_pending = true;
+            } else {
+                free_component(component);
+            }
         }
-    });
+    }
 }
 
 pub unsafe fn fmi2SetDebugLogging<M: Model>(
@@ -300,13 +527,16 @@ pub unsafe fn fmi2SetDebugLogging<M: Model>(
     const NAME: &str = "SetDebugLogging";
     unsafe {
         with_instance::<M>(c, Call::SetDebugLogging, NAME, |instance| {
-            abi::set_debug_logging(
-                instance,
-                NAME,
-                logging_on != FMI2_FALSE,
-                categories,
-                n_categories,
-            )
+            if n_categories > 0 && categories.is_null() {
+                return instance.refuse(
+                    NAME,
+                    &format!("categories[] is NULL with {n_categories} elements"),
+                );
+            }
+            // Read one entry at a time up to the first invalid one: the count is the importer's
+            // word, never a size to allocate or to make a slice of.
+            let names = (0..n_categories).map(|k| text(*categories.wrapping_add(k)));
+            instance.set_debug_logging_each(logging_on != FMI2_FALSE, names)
         })
     }
 }
@@ -436,7 +666,16 @@ pub unsafe fn fmi2GetBoolean<M: Model>(
             nvr,
             value,
             |instance, vrs, values| {
-                abi::get_booleans(instance, vrs, values, (FMI2_TRUE, FMI2_FALSE))
+                // fmi2Boolean is a C int: convert one value at a time, without allocating.
+                for (vr, value) in vrs.iter().zip(values.iter_mut()) {
+                    let mut b = [false];
+                    let status = instance.get_boolean(std::slice::from_ref(vr), &mut b);
+                    if status != Status::Ok {
+                        return status;
+                    }
+                    *value = if b[0] { FMI2_TRUE } else { FMI2_FALSE };
+                }
+                Status::Ok
             },
         )
     }
@@ -649,11 +888,50 @@ pub unsafe fn fmi2GetStringStatus<M: Model>(
     unsafe { status_query::<_, M>(c, "GetStringStatus", value, |_| None, SYNCHRONOUS) }
 }
 
+/// The FMU state `handle` of this instance, found by address only.
+#[allow(clippy::borrowed_box)]
+fn state_of<M: Model>(states: &States<M>, handle: *mut c_void) -> Option<&FmuState<M::Payload>> {
+    states.get(&(handle as usize)).map(|s| &**s)
+}
+
+/// Stores `snapshot` in `*slot`: reuses the FMU state already there, as the standard asks,
+/// or allocates one that the instance owns.
+unsafe fn store_state<M: Model>(
+    instance: &Instance<M>,
+    states: &mut States<M>,
+    name: &str,
+    slot: *mut *mut c_void,
+    snapshot: FmuState<M::Payload>,
+) -> Status {
+    let Some(slot) = (unsafe { slot.as_mut() }) else {
+        return instance.refuse(name, "FMUstate is NULL");
+    };
+    if slot.is_null() {
+        let boxed = Box::new(snapshot);
+        *slot = &*boxed as *const FmuState<M::Payload> as *mut c_void;
+        states.insert(*slot as usize, boxed);
+        return Status::Ok;
+    }
+    match states.get_mut(&(*slot as usize)) {
+        Some(state) => {
+            **state = snapshot;
+            Status::Ok
+        }
+        None => instance.refuse(
+            name,
+            "*FMUstate is neither NULL nor an FMU state of this instance",
+        ),
+    }
+}
+
+const NOT_OURS: &str = "FMUstate is NULL or not an FMU state of this instance";
+
 pub unsafe fn fmi2GetFMUstate<M: Model>(c: Fmi2Component, state: *mut *mut c_void) -> Fmi2Status {
     const NAME: &str = "GetFMUstate";
     unsafe {
         with_states::<M>(c, Call::GetFmuState, NAME, |instance, states| {
-            abi::get_state(instance, states, NAME, state)
+            let snapshot = instance.snapshot();
+            store_state(instance, states, NAME, state, snapshot)
         })
     }
 }
@@ -661,9 +939,15 @@ pub unsafe fn fmi2GetFMUstate<M: Model>(c: Fmi2Component, state: *mut *mut c_voi
 pub unsafe fn fmi2SetFMUstate<M: Model>(c: Fmi2Component, state: *mut c_void) -> Fmi2Status {
     const NAME: &str = "SetFMUstate";
     unsafe {
-        with_states::<M>(c, Call::SetFmuState, NAME, |instance, states| {
-            abi::set_state(instance, states, NAME, state)
-        })
+        with_states::<M>(
+            c,
+            Call::SetFmuState,
+            NAME,
+            |instance, states| match state_of::<M>(states, state) {
+                Some(saved) => instance.restore(saved),
+                None => instance.refuse(NAME, NOT_OURS),
+            },
+        )
     }
 }
 
@@ -671,7 +955,20 @@ pub unsafe fn fmi2FreeFMUstate<M: Model>(c: Fmi2Component, state: *mut *mut c_vo
     const NAME: &str = "FreeFMUstate";
     unsafe {
         with_states::<M>(c, Call::FreeFmuState, NAME, |instance, states| {
-            abi::free_state(instance, states, NAME, state)
+            // NULL, or a pointer to NULL: nothing to free.
+            let Some(slot) = state.as_mut() else {
+                return Status::Ok;
+            };
+            if slot.is_null() {
+                return Status::Ok;
+            }
+            match states.remove(&(*slot as usize)) {
+                Some(_) => {
+                    *slot = std::ptr::null_mut();
+                    Status::Ok
+                }
+                None => instance.refuse(NAME, "*FMUstate is not an FMU state of this instance"),
+            }
         })
     }
 }
@@ -684,7 +981,14 @@ pub unsafe fn fmi2SerializedFMUstateSize<M: Model>(
     const NAME: &str = "SerializedFMUstateSize";
     unsafe {
         with_states::<M>(c, Call::SerializedFmuStateSize, NAME, |instance, states| {
-            abi::serialized_size(instance, states, NAME, state, size)
+            let (Some(saved), Some(size)) = (state_of::<M>(states, state), size.as_mut()) else {
+                return instance.refuse(
+                    NAME,
+                    "size is NULL, or FMUstate is not an FMU state of this instance",
+                );
+            };
+            *size = saved.to_bytes::<M>().len();
+            Status::Ok
         })
     }
 }
@@ -698,7 +1002,28 @@ pub unsafe fn fmi2SerializeFMUstate<M: Model>(
     const NAME: &str = "SerializeFMUstate";
     unsafe {
         with_states::<M>(c, Call::SerializeFmuState, NAME, |instance, states| {
-            abi::serialize_state(instance, states, NAME, state, bytes as *mut u8, size)
+            let Some(saved) = state_of::<M>(states, state) else {
+                return instance.refuse(NAME, NOT_OURS);
+            };
+            let serialized = saved.to_bytes::<M>();
+            if size < serialized.len() {
+                return instance.refuse(
+                    NAME,
+                    &format!(
+                        "buffer of {size} bytes is smaller than the state's {} bytes",
+                        serialized.len()
+                    ),
+                );
+            }
+            let out = try_status!(output_slice(
+                instance,
+                NAME,
+                "serializedState[]",
+                bytes as *mut u8,
+                serialized.len()
+            ));
+            out.copy_from_slice(&serialized);
+            Status::Ok
         })
     }
 }
@@ -712,7 +1037,22 @@ pub unsafe fn fmi2DeSerializeFMUstate<M: Model>(
     const NAME: &str = "DeSerializeFMUstate";
     unsafe {
         with_states::<M>(c, Call::DeserializeFmuState, NAME, |instance, states| {
-            abi::deserialize_state(instance, states, NAME, bytes as *const u8, size, state)
+            let bytes = try_status!(input_slice(
+                instance,
+                NAME,
+                "serializedState[]",
+                bytes as *const u8,
+                size
+            ));
+            // Checked as fmi2SetFMUstate would check it: a state that restores nowhere is
+            // refused here, where the importer learns which bytes are bad.
+            match FmuState::from_bytes::<M>(bytes)
+                .map_err(|e| e.describe::<M>())
+                .and_then(|snapshot| Instance::<M>::restorable(&snapshot).map(|()| snapshot))
+            {
+                Ok(snapshot) => store_state(instance, states, NAME, state, snapshot),
+                Err(e) => instance.refuse(NAME, &e),
+            }
         })
     }
 }
@@ -1111,8 +1451,38 @@ macro_rules! export_fmi2 {
 
 #[cfg(test)]
 mod tests {
-    use super::resource_path;
+    use super::{LIVE, in_call, install_quiet_panic_hook, resource_path, stack_address};
     use std::path::PathBuf;
+    use std::sync::Mutex;
+    use std::sync::atomic::{AtomicUsize, Ordering::Relaxed};
+
+    #[test]
+    fn panics_inside_calls_are_silent_and_others_reach_the_previous_hook() {
+        static SEEN: Mutex<Vec<String>> = Mutex::new(Vec::new());
+        std::panic::set_hook(Box::new(|info| {
+            let text = info.payload().downcast_ref::<&str>().copied().unwrap_or("");
+            SEEN.lock()
+                .unwrap_or_else(|e| e.into_inner())
+                .push(text.into());
+        }));
+        install_quiet_panic_hook();
+        let inside = in_call(|| std::panic::catch_unwind(|| panic!("inside a call")));
+        // An instance's call, marked as fmi2 calls mark it: the entry's stack address.
+        static ENTRY: AtomicUsize = AtomicUsize::new(0);
+        LIVE.lock()
+            .unwrap()
+            .push(&ENTRY as *const AtomicUsize as usize);
+        ENTRY.store(stack_address(), Relaxed);
+        let marked = std::panic::catch_unwind(|| panic!("inside a marked call"));
+        ENTRY.store(0, Relaxed);
+        let outside = std::panic::catch_unwind(|| panic!("outside"));
+        LIVE.lock().unwrap().clear();
+        let _ = std::panic::take_hook();
+        assert!(inside.is_err() && marked.is_err() && outside.is_err());
+        let seen = SEEN.lock().unwrap().clone();
+        assert!(seen.iter().any(|s| s == "outside"), "{seen:?}");
+        assert!(!seen.iter().any(|s| s.starts_with("inside")), "{seen:?}");
+    }
 
     #[test]
     fn resource_locations_in_every_file_uri_form() {
