@@ -1,6 +1,7 @@
-//! C-ABI helpers shared by the FMI 2.0 and FMI 3.0 modules: pointer checks that turn the
-//! importer's arrays and strings into slices, the panic message, and the FMU-state handles an
-//! instance owns (the bodies of Get/Set/Free/Serialize/Deserialize, which both versions share).
+//! C-ABI helpers of the FMI 3.0 module (written for both versions; the FMI 2.0 module has its
+//! own since its hostile-importer rework): pointer checks that turn the importer's arrays and
+//! strings into slices, the panic message, and the FMU-state handles an instance owns (the
+//! bodies of Get/Set/Free/Serialize/Deserialize).
 
 use crate::instance::Instance;
 use crate::log::Status;
