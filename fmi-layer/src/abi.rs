@@ -1,7 +1,7 @@
-//! C-ABI helpers of the FMI 3.0 module (written for both versions; the FMI 2.0 module has its
-//! own since its hostile-importer rework): pointer checks that turn the importer's arrays and
-//! strings into slices, the panic message, and the FMU-state handles an instance owns (the
-//! bodies of Get/Set/Free/Serialize/Deserialize).
+//! C-ABI helpers: pointer checks that turn the importer's arrays and strings into slices and
+//! the panic message (both versions), and the FMU-state handles an instance owns, the bodies of
+//! Get/Set/Free/Serialize/Deserialize (FMI 3.0; FMI 2.0 keeps its own, keyed for its
+//! hostile-importer checks).
 
 use crate::instance::Instance;
 use crate::log::Status;

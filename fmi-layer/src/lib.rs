@@ -6,8 +6,8 @@
 //! - [`instance`]: the FMI-version-independent instance: phases, clock and time rules, input
 //!   derivatives, argument checks of values, logging, FMU states;
 //! - [`state`]: the FMU-state envelope and its byte format around the model's payload;
-//! - [`fmi2`]: the FMI 2.0 C ABI and its call-sequence table (with `fmi3` and its pointer
-//!   checks in `abi`, the only places with `unsafe`);
+//! - [`fmi2`]: the FMI 2.0 C ABI and its call-sequence table (with `fmi3` and the shared
+//!   pointer checks in `abi`, the only places with `unsafe`);
 //!   [`export_fmi2!`] emits a model's `extern "C"` symbols;
 //! - [`fmi3`]: the FMI 3.0 Co-Simulation C ABI beside it, on the same instance and model trait,
 //!   with its own state-machine table; [`export_fmi3!`] emits a model's symbols. The model

@@ -10,6 +10,7 @@ mod calls;
 
 pub use calls::{Call, CallSequence};
 
+use crate::abi::{input_slice, output_slice, panic_message, text};
 use crate::description::ModelDescription;
 use crate::instance::Instance;
 use crate::log::{Category, Logger, Silent, Status};
@@ -217,14 +218,6 @@ fn in_call<R>(f: impl FnOnce() -> R) -> R {
     })
 }
 
-fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
-    payload
-        .downcast_ref::<&str>()
-        .map(|s| s.to_string())
-        .or_else(|| payload.downcast_ref::<String>().cloned())
-        .unwrap_or_else(|| "unknown panic".into())
-}
-
 /// Runs `body` on the instance behind `c` once the call sequence allows `call`; a panic becomes
 /// fmi2Fatal with a message instead of unwinding into the host.
 #[inline]
@@ -315,50 +308,6 @@ fn missing_capability<M: Model>(call: Call) -> Option<&'static str> {
             Some("canSerializeFMUstate")
         }
         _ => None,
-    }
-}
-
-/// `ptr[0..n]` as a slice; refuses NULL with `n > 0`.
-unsafe fn input_slice<'a, T, M: Model>(
-    instance: &Instance<M>,
-    name: &str,
-    what: &str,
-    ptr: *const T,
-    n: usize,
-) -> Result<&'a [T], Status> {
-    if n == 0 {
-        Ok(&[])
-    } else if ptr.is_null() {
-        Err(instance.refuse(name, &format!("{what} is NULL with {n} elements")))
-    } else {
-        // SAFETY: the importer promises n readable elements.
-        Ok(unsafe { std::slice::from_raw_parts(ptr, n) })
-    }
-}
-
-unsafe fn output_slice<'a, T, M: Model>(
-    instance: &Instance<M>,
-    name: &str,
-    what: &str,
-    ptr: *mut T,
-    n: usize,
-) -> Result<&'a mut [T], Status> {
-    if n == 0 {
-        Ok(&mut [])
-    } else if ptr.is_null() {
-        Err(instance.refuse(name, &format!("{what} is NULL with {n} elements")))
-    } else {
-        // SAFETY: the importer promises n writable elements.
-        Ok(unsafe { std::slice::from_raw_parts_mut(ptr, n) })
-    }
-}
-
-/// A C string argument, if present and UTF-8.
-unsafe fn text<'a>(s: Fmi2String) -> Option<&'a str> {
-    if s.is_null() {
-        None
-    } else {
-        unsafe { CStr::from_ptr(s) }.to_str().ok()
     }
 }
 
