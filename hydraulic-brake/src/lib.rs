@@ -6,7 +6,8 @@
 //!
 //! The crate is also the HydraulicBrake FMI 2.0 Co-Simulation FMU: [`model`] maps its
 //! variables onto the library for the generic FMI layer (`fmi-layer`), and [`fmi2`] holds the
-//! C ABI that `fmi_layer::export_fmi2!` emits (all `unsafe` is the layer's).
+//! C ABI that `fmi_layer::export_fmi2!` emits (all `unsafe` is the layer's). The FMI 3.0 binary
+//! is the `hydraulic-brake-fmi3` crate, built without the `fmi2` feature.
 #![forbid(unsafe_code)]
 
 mod brake;
@@ -18,6 +19,7 @@ pub mod physics;
 pub mod study;
 
 /// The FMI 2.0 Co-Simulation exports of the HydraulicBrake FMU.
+#[cfg(feature = "fmi2")]
 pub mod fmi2 {
     fmi_layer::export_fmi2!(crate::model::HydraulicBrakeModel);
 }

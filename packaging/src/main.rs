@@ -11,8 +11,14 @@
 //!
 //! Then, with both FMUs packed, it writes `BrakeSystem.ssp` beside them (ssp.rs).
 //!
+//! Each model is packed a second time as an FMI 3.0 FMU into `fmi3/` of the same directory:
+//! its FMI 3.0 cdylib (built on its own, so that it exports the fmi3 functions only) as
+//! `binaries/x86_64-linux/<model>.so`, and a modelDescription.xml generated from the FMI 2.0
+//! one ([`fmi3`]). Their paths go to stderr.
+//!
 //! `cargo run --release -p packaging [-- --out-dir DIR] [--host-glibc]`
 
+mod fmi3;
 mod pages;
 
 mod ssp;
@@ -38,6 +44,8 @@ struct ModelPackage {
     identifier: &'static str,
     /// The cargo package that builds its cdylib (`lib<package>.so`, dashes as underscores).
     package: &'static str,
+    /// The cargo package that builds its FMI 3.0 cdylib.
+    fmi3_package: &'static str,
     /// Its modelDescription.xml, relative to the workspace root.
     xml: &'static str,
     /// Its schematic, packed as the FMU's `model.png`, relative to the workspace root.
@@ -54,6 +62,7 @@ const MODELS: &[ModelPackage] = &[
     ModelPackage {
         identifier: "HydraulicBrake",
         package: "hydraulic-brake",
+        fmi3_package: "hydraulic-brake-fmi3",
         xml: "hydraulic-brake/modelDescription/modelDescription.xml",
         picture: None,
         about: pages::HYDRAULIC_BRAKE_ABOUT,
@@ -63,6 +72,7 @@ const MODELS: &[ModelPackage] = &[
     ModelPackage {
         identifier: "BrakeGroan",
         package: "brakegroan",
+        fmi3_package: "brakegroan-fmi3",
         xml: "modelDescription/modelDescription.xml",
         picture: Some("packaging/model.png"),
         about: pages::BRAKE_GROAN_ABOUT,
@@ -273,9 +283,70 @@ fn build_libraries(
     })
 }
 
+/// The FMI version an FMU is packed for.
+struct Fmi {
+    version: &'static str,
+    /// The directory of its binary under `binaries/`.
+    platform: &'static str,
+    prefix: &'static str,
+    instantiate: &'static str,
+    /// Its `modelDescription.xml` from the model's FMI 2.0 one.
+    model_description: fn(&str) -> Result<String, String>,
+    /// The model pages' text with FMI 2.0 function names replaced by this version's.
+    rename: fn(&str) -> String,
+}
+
+/// FMI 2.0 names in the model pages and their FMI 3.0 equivalents (input derivatives have
+/// none: the pages keep that FMI 2.0 name, and say FMI 3.0 has no input derivatives).
+const FMI3_NAMES: [(&str, &str); 4] = [
+    ("fmi2DoStep", "fmi3DoStep"),
+    ("fmi2ExitInitializationMode", "fmi3ExitInitializationMode"),
+    ("fmi2GetRealOutputDerivatives", "fmi3GetOutputDerivatives"),
+    ("fmi2Error", "fmi3Error"),
+];
+
+const FMI2: Fmi = Fmi {
+    version: "2.0",
+    platform: "linux64",
+    prefix: "fmi2",
+    instantiate: "fmi2Instantiate",
+    model_description: |xml| Ok(xml.to_owned()),
+    rename: str::to_owned,
+};
+
+const FMI3: Fmi = Fmi {
+    version: "3.0",
+    platform: "x86_64-linux",
+    prefix: "fmi3",
+    instantiate: "fmi3InstantiateCoSimulation",
+    model_description: fmi3::model_description,
+    rename: |text| {
+        FMI3_NAMES
+            .iter()
+            .fold(text.to_owned(), |t, (fmi2, fmi3)| t.replace(fmi2, fmi3))
+    },
+};
+
+/// What the documentation says about the two FMI versions, the same in every FMU.
+const WHICH_VERSION: &str = r#"<h2>FMI 2.0 or FMI 3.0</h2>
+<p>The model ships as two FMUs with the same variables and results: FMI 2.0
+(<code>binaries/linux64</code>) and FMI 3.0 (<code>binaries/x86_64-linux</code>, in the
+<code>fmi3/</code> directory beside the FMI 2.0 FMU). Pick <b>FMI 2.0</b> for importers without
+FMI 3.0 and when the importer ramps inputs over a step
+(<code>fmi2SetRealInputDerivatives</code>; FMI 3.0 has no input derivatives). Pick <b>FMI 3.0</b>
+when the importer can react to events inside a step: at each discrete event the model reports
+inside <code>fmi3DoStep</code> (BrakeGroan: each stick-slip switch) the FMU calls the importer's
+<code>intermediateUpdate</code> callback with the event time, and with
+<code>earlyReturnAllowed</code> the importer can ask it to return at that instant
+(<code>earlyReturn</code>, <code>lastSuccessfulTime</code>; with <code>eventModeUsed</code> it
+returns at every event with <code>eventHandlingNeeded</code>). Without these, the FMI 3.0 FMU
+gives the FMI 2.0 FMU's results bit for bit. FMI 3.0 adds the independent variable
+<code>time</code> (value reference 0).</p>
+"#;
+
 /// The FMU's `documentation/index.html`: what a tool user needs to run the model, with the
 /// variable and log-category tables taken from the XML.
-fn documentation(package: &ModelPackage, model: &Model, glibc: &str) -> String {
+fn documentation(package: &ModelPackage, model: &Model, glibc: &str, fmi: &Fmi) -> String {
     let mut variables = String::new();
     for r in &model.rows {
         variables.push_str(&format!(
@@ -304,6 +375,7 @@ fn documentation(package: &ModelPackage, model: &Model, glibc: &str) -> String {
         reference,
         ..
     } = package;
+    let (about, limits) = ((fmi.rename)(about), (fmi.rename)(limits));
     format!(
         r#"<!DOCTYPE html>
 <html lang="en"><head><meta charset="utf-8"><title>{identifier} FMU</title>
@@ -314,13 +386,13 @@ pre{{background:#f4f4f4;padding:0.5em}}</style></head><body>
 <p>{description}.</p>
 <p>Version {version}. {copyright}. Licence: {license} (the full text is in
 <code>documentation/LICENSE.txt</code>).</p>
-<p>FMI 2.0 Co-Simulation, platform <code>linux64</code> (x86-64). The library is built against
+<p>FMI {fmi_version} Co-Simulation, platform <code>{platform}</code> (x86-64). The library is built against
 glibc {glibc} and needs glibc {glibc} or newer on the machine that loads it; it links nothing but
 the C library (libc, libm, libpthread, libdl, libgcc_s and the loader).</p>
-{about}<h2>Logging</h2>
+{which_version}{about}<h2>Logging</h2>
 <p>Messages go through the importer's logger callback. Turn them on with
-<code>loggingOn = fmi2True</code> in <code>fmi2Instantiate</code>, or with
-<code>fmi2SetDebugLogging(c, fmi2True, n, categories)</code>: n = 0 turns on every category,
+<code>loggingOn = {f}True</code> in <code>{instantiate}</code>, or with
+<code>{f}SetDebugLogging(c, {f}True, n, categories)</code>: n = 0 turns on every category,
 otherwise only those named. In fmpy: <code>simulate_fmu(..., debug_logging=True,
 logger=callback)</code>. Categories:</p>
 <table><tr><th>category</th><th>what it logs</th></tr>
@@ -336,6 +408,11 @@ logger=callback)</code>. Categories:</p>
         description = escape(&model.description),
         copyright = escape(&model.copyright),
         license = escape(&model.license),
+        fmi_version = fmi.version,
+        platform = fmi.platform,
+        f = fmi.prefix,
+        instantiate = fmi.instantiate,
+        which_version = WHICH_VERSION,
     )
 }
 
@@ -345,24 +422,31 @@ fn pack(
     root: &Path,
     library: &Library,
     dir: &Path,
+    fmi: &Fmi,
 ) -> Result<PathBuf, String> {
     let read = |path: PathBuf| std::fs::read(&path).map_err(|e| format!("{}: {e}", path.display()));
+    let cargo_package = if fmi.version == FMI3.version {
+        package.fmi3_package
+    } else {
+        package.package
+    };
     let binary = read(
         library
             .dir
-            .join(format!("lib{}.so", package.package.replace('-', "_"))),
+            .join(format!("lib{}.so", cargo_package.replace('-', "_"))),
     )?;
-    let xml = String::from_utf8(read(root.join(package.xml))?)
+    let fmi2_xml = String::from_utf8(read(root.join(package.xml))?)
         .map_err(|e| format!("{}: {e}", package.xml))?;
+    let xml = (fmi.model_description)(&fmi2_xml)?;
     let picture = package.picture.map(|p| read(root.join(p))).transpose()?;
     let license = read(root.join("LICENSE"))?;
-    let html = documentation(package, &model(&xml)?, &library.glibc);
+    let html = documentation(package, &model(&fmi2_xml)?, &library.glibc, fmi);
 
     let out = dir.join(format!("{}.fmu", package.identifier));
     let file = File::create(&out).map_err(|e| format!("{}: {e}", out.display()))?;
     let mut zip = zip::ZipWriter::new(file);
     let options = SimpleFileOptions::default().compression_method(CompressionMethod::Deflated);
-    let library_entry = format!("binaries/linux64/{}.so", package.identifier);
+    let library_entry = format!("binaries/{}/{}.so", fmi.platform, package.identifier);
     let mut entries: Vec<(&str, &[u8])> = vec![("modelDescription.xml", xml.as_bytes())];
     if let Some(picture) = &picture {
         entries.push(("model.png", picture));
@@ -403,12 +487,23 @@ fn run() -> Result<Vec<PathBuf>, String> {
     let packages: Vec<&str> = MODELS.iter().map(|m| m.package).collect();
     let library = build_libraries(&root, &packages, host_glibc_only)?;
     std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    let paths = MODELS
+    let fmus = MODELS
         .iter()
-        .map(|m| pack(m, &root, &library, &dir))
+        .map(|m| pack(m, &root, &library, &dir, &FMI2))
         .collect::<Result<Vec<_>, _>>()?;
     ssp::write_brake_system(&dir)?;
-    Ok(paths)
+
+    // FMI 3.0: built by a cargo run of its own, so that the models' fmi2 features stay off
+    // and the FMI 3.0 libraries export the fmi3 functions only.
+    let packages: Vec<&str> = MODELS.iter().map(|m| m.fmi3_package).collect();
+    let library = build_libraries(&root, &packages, host_glibc_only)?;
+    let dir3 = dir.join("fmi3");
+    std::fs::create_dir_all(&dir3).map_err(|e| format!("{}: {e}", dir3.display()))?;
+    for m in MODELS {
+        let path = pack(m, &root, &library, &dir3, &FMI3)?;
+        eprintln!("packaging: FMI 3.0 FMU {}", path.display());
+    }
+    Ok(fmus)
 }
 
 fn main() -> ExitCode {
