@@ -1,18 +1,18 @@
-//! C-ABI helpers: pointer checks that turn the importer's arrays and strings into slices and
-//! the panic message (both versions), and the FMU-state handles an instance owns, the bodies of
-//! Get/Set/Free/Serialize/Deserialize (FMI 3.0; FMI 2.0 keeps its own, keyed for its
-//! hostile-importer checks).
+//! C-ABI helpers of both FMI versions: pointer checks that turn the importer's arrays and
+//! strings into slices, the panic message, and the FMU-state handles an instance owns with the
+//! bodies of Get/Set/Free/Serialize/Deserialize.
 
 use crate::instance::Instance;
 use crate::log::Status;
 use crate::model::Model;
 use crate::state::FmuState;
+use std::collections::HashMap;
 use std::ffi::{CStr, c_char, c_void};
 
-/// The FMU states an instance handed out. Boxed so that each keeps its address (the handle
-/// the importer holds) when the vector grows.
-#[allow(clippy::vec_box)]
-pub(crate) type States<M> = Vec<Box<FmuState<<M as Model>::Payload>>>;
+/// The FMU states an instance handed out, by address: the address is the handle the importer
+/// holds, so a state is found (and freed) without searching, and never by reading through a
+/// pointer the importer passed. Boxed so that each keeps its address.
+pub(crate) type States<M> = HashMap<usize, Box<FmuState<<M as Model>::Payload>>>;
 
 pub(crate) fn panic_message(payload: &(dyn std::any::Any + Send)) -> String {
     payload
@@ -115,11 +115,10 @@ pub(crate) fn get_booleans<T: Copy, M: Model>(
     Status::Ok
 }
 
-/// The index in `states` of the FMU state `handle`, compared by address only.
-fn state_index<M: Model>(states: &States<M>, handle: *mut c_void) -> Option<usize> {
-    states
-        .iter()
-        .position(|s| std::ptr::eq(&**s, handle as *const FmuState<M::Payload>))
+/// The FMU state `handle` of this instance, found by address only.
+#[allow(clippy::borrowed_box)]
+fn state_of<M: Model>(states: &States<M>, handle: *mut c_void) -> Option<&FmuState<M::Payload>> {
+    states.get(&(handle as usize)).map(|s| &**s)
 }
 
 /// Stores `snapshot` in `*slot`: reuses the FMU state already there, as the standard asks,
@@ -137,12 +136,12 @@ unsafe fn store_state<M: Model>(
     if slot.is_null() {
         let boxed = Box::new(snapshot);
         *slot = &*boxed as *const FmuState<M::Payload> as *mut c_void;
-        states.push(boxed);
+        states.insert(*slot as usize, boxed);
         return Status::Ok;
     }
-    match state_index::<M>(states, *slot) {
-        Some(i) => {
-            *states[i] = snapshot;
+    match states.get_mut(&(*slot as usize)) {
+        Some(state) => {
+            **state = snapshot;
             Status::Ok
         }
         None => instance.refuse(
@@ -172,8 +171,8 @@ pub(crate) fn set_state<M: Model>(
     name: &str,
     state: *mut c_void,
 ) -> Status {
-    match state_index::<M>(states, state) {
-        Some(i) => instance.restore(&states[i]),
+    match state_of::<M>(states, state) {
+        Some(saved) => instance.restore(saved),
         None => instance.refuse(name, NOT_OURS),
     }
 }
@@ -191,9 +190,8 @@ pub(crate) unsafe fn free_state<M: Model>(
     if slot.is_null() {
         return Status::Ok;
     }
-    match state_index::<M>(states, *slot) {
-        Some(i) => {
-            states.swap_remove(i);
+    match states.remove(&(*slot as usize)) {
+        Some(_) => {
             *slot = std::ptr::null_mut();
             Status::Ok
         }
@@ -209,13 +207,13 @@ pub(crate) unsafe fn serialized_size<M: Model>(
     state: *mut c_void,
     size: *mut usize,
 ) -> Status {
-    let (Some(i), Some(size)) = (state_index::<M>(states, state), unsafe { size.as_mut() }) else {
+    let (Some(saved), Some(size)) = (state_of::<M>(states, state), unsafe { size.as_mut() }) else {
         return instance.refuse(
             name,
             "size is NULL, or FMUstate is not an FMU state of this instance",
         );
     };
-    *size = states[i].to_bytes::<M>().len();
+    *size = saved.to_bytes::<M>().len();
     Status::Ok
 }
 
@@ -228,10 +226,10 @@ pub(crate) unsafe fn serialize_state<M: Model>(
     bytes: *mut u8,
     size: usize,
 ) -> Status {
-    let Some(i) = state_index::<M>(states, state) else {
+    let Some(saved) = state_of::<M>(states, state) else {
         return instance.refuse(name, NOT_OURS);
     };
-    let serialized = states[i].to_bytes::<M>();
+    let serialized = saved.to_bytes::<M>();
     if size < serialized.len() {
         return instance.refuse(
             name,
@@ -259,8 +257,13 @@ pub(crate) unsafe fn deserialize_state<M: Model>(
 ) -> Status {
     let bytes =
         try_status!(unsafe { input_slice(instance, name, "serializedState[]", bytes, size) });
-    match FmuState::from_bytes::<M>(bytes) {
+    // Checked as SetFMUstate would check it: a state that restores nowhere is refused here,
+    // where the importer learns which bytes are bad.
+    match FmuState::from_bytes::<M>(bytes)
+        .map_err(|e| e.describe::<M>())
+        .and_then(|snapshot| Instance::<M>::restorable(&snapshot).map(|()| snapshot))
+    {
         Ok(snapshot) => unsafe { store_state(instance, states, name, state, snapshot) },
-        Err(e) => instance.refuse(name, &e.describe::<M>()),
+        Err(e) => instance.refuse(name, &e),
     }
 }

@@ -10,12 +10,11 @@ mod calls;
 
 pub use calls::{Call, CallSequence};
 
-use crate::abi::{input_slice, output_slice, panic_message, text};
+use crate::abi::{self, States, input_slice, output_slice, panic_message, text};
 use crate::description::ModelDescription;
 use crate::instance::Instance;
 use crate::log::{Category, Logger, Silent, Status};
 use crate::model::Model;
-use crate::state::FmuState;
 use std::cell::Cell;
 use std::collections::HashMap;
 use std::ffi::{CStr, CString, c_char, c_int, c_uint, c_void};
@@ -84,10 +83,6 @@ impl Logger for CallbackLogger {
         }
     }
 }
-
-/// The FMU states an instance handed out, by address: the address is the handle the importer
-/// holds (boxed, so it never moves), found and freed in O(1) without reading through it.
-type States<M> = HashMap<usize, Box<FmuState<<M as Model>::Payload>>>;
 
 /// What an `fmi2Component` points to. The magic number catches a freed or foreign pointer
 /// in the common cases before it is used. The instance owns the FMU states it handed out, so
@@ -837,50 +832,11 @@ pub unsafe fn fmi2GetStringStatus<M: Model>(
     unsafe { status_query::<_, M>(c, "GetStringStatus", value, |_| None, SYNCHRONOUS) }
 }
 
-/// The FMU state `handle` of this instance, found by address only.
-#[allow(clippy::borrowed_box)]
-fn state_of<M: Model>(states: &States<M>, handle: *mut c_void) -> Option<&FmuState<M::Payload>> {
-    states.get(&(handle as usize)).map(|s| &**s)
-}
-
-/// Stores `snapshot` in `*slot`: reuses the FMU state already there, as the standard asks,
-/// or allocates one that the instance owns.
-unsafe fn store_state<M: Model>(
-    instance: &Instance<M>,
-    states: &mut States<M>,
-    name: &str,
-    slot: *mut *mut c_void,
-    snapshot: FmuState<M::Payload>,
-) -> Status {
-    let Some(slot) = (unsafe { slot.as_mut() }) else {
-        return instance.refuse(name, "FMUstate is NULL");
-    };
-    if slot.is_null() {
-        let boxed = Box::new(snapshot);
-        *slot = &*boxed as *const FmuState<M::Payload> as *mut c_void;
-        states.insert(*slot as usize, boxed);
-        return Status::Ok;
-    }
-    match states.get_mut(&(*slot as usize)) {
-        Some(state) => {
-            **state = snapshot;
-            Status::Ok
-        }
-        None => instance.refuse(
-            name,
-            "*FMUstate is neither NULL nor an FMU state of this instance",
-        ),
-    }
-}
-
-const NOT_OURS: &str = "FMUstate is NULL or not an FMU state of this instance";
-
 pub unsafe fn fmi2GetFMUstate<M: Model>(c: Fmi2Component, state: *mut *mut c_void) -> Fmi2Status {
     const NAME: &str = "GetFMUstate";
     unsafe {
         with_states::<M>(c, Call::GetFmuState, NAME, |instance, states| {
-            let snapshot = instance.snapshot();
-            store_state(instance, states, NAME, state, snapshot)
+            abi::get_state(instance, states, NAME, state)
         })
     }
 }
@@ -888,15 +844,9 @@ pub unsafe fn fmi2GetFMUstate<M: Model>(c: Fmi2Component, state: *mut *mut c_voi
 pub unsafe fn fmi2SetFMUstate<M: Model>(c: Fmi2Component, state: *mut c_void) -> Fmi2Status {
     const NAME: &str = "SetFMUstate";
     unsafe {
-        with_states::<M>(
-            c,
-            Call::SetFmuState,
-            NAME,
-            |instance, states| match state_of::<M>(states, state) {
-                Some(saved) => instance.restore(saved),
-                None => instance.refuse(NAME, NOT_OURS),
-            },
-        )
+        with_states::<M>(c, Call::SetFmuState, NAME, |instance, states| {
+            abi::set_state(instance, states, NAME, state)
+        })
     }
 }
 
@@ -904,20 +854,7 @@ pub unsafe fn fmi2FreeFMUstate<M: Model>(c: Fmi2Component, state: *mut *mut c_vo
     const NAME: &str = "FreeFMUstate";
     unsafe {
         with_states::<M>(c, Call::FreeFmuState, NAME, |instance, states| {
-            // NULL, or a pointer to NULL: nothing to free.
-            let Some(slot) = state.as_mut() else {
-                return Status::Ok;
-            };
-            if slot.is_null() {
-                return Status::Ok;
-            }
-            match states.remove(&(*slot as usize)) {
-                Some(_) => {
-                    *slot = std::ptr::null_mut();
-                    Status::Ok
-                }
-                None => instance.refuse(NAME, "*FMUstate is not an FMU state of this instance"),
-            }
+            abi::free_state(instance, states, NAME, state)
         })
     }
 }
@@ -930,14 +867,7 @@ pub unsafe fn fmi2SerializedFMUstateSize<M: Model>(
     const NAME: &str = "SerializedFMUstateSize";
     unsafe {
         with_states::<M>(c, Call::SerializedFmuStateSize, NAME, |instance, states| {
-            let (Some(saved), Some(size)) = (state_of::<M>(states, state), size.as_mut()) else {
-                return instance.refuse(
-                    NAME,
-                    "size is NULL, or FMUstate is not an FMU state of this instance",
-                );
-            };
-            *size = saved.to_bytes::<M>().len();
-            Status::Ok
+            abi::serialized_size(instance, states, NAME, state, size)
         })
     }
 }
@@ -951,28 +881,7 @@ pub unsafe fn fmi2SerializeFMUstate<M: Model>(
     const NAME: &str = "SerializeFMUstate";
     unsafe {
         with_states::<M>(c, Call::SerializeFmuState, NAME, |instance, states| {
-            let Some(saved) = state_of::<M>(states, state) else {
-                return instance.refuse(NAME, NOT_OURS);
-            };
-            let serialized = saved.to_bytes::<M>();
-            if size < serialized.len() {
-                return instance.refuse(
-                    NAME,
-                    &format!(
-                        "buffer of {size} bytes is smaller than the state's {} bytes",
-                        serialized.len()
-                    ),
-                );
-            }
-            let out = try_status!(output_slice(
-                instance,
-                NAME,
-                "serializedState[]",
-                bytes as *mut u8,
-                serialized.len()
-            ));
-            out.copy_from_slice(&serialized);
-            Status::Ok
+            abi::serialize_state(instance, states, NAME, state, bytes as *mut u8, size)
         })
     }
 }
@@ -986,22 +895,7 @@ pub unsafe fn fmi2DeSerializeFMUstate<M: Model>(
     const NAME: &str = "DeSerializeFMUstate";
     unsafe {
         with_states::<M>(c, Call::DeserializeFmuState, NAME, |instance, states| {
-            let bytes = try_status!(input_slice(
-                instance,
-                NAME,
-                "serializedState[]",
-                bytes as *const u8,
-                size
-            ));
-            // Checked as fmi2SetFMUstate would check it: a state that restores nowhere is
-            // refused here, where the importer learns which bytes are bad.
-            match FmuState::from_bytes::<M>(bytes)
-                .map_err(|e| e.describe::<M>())
-                .and_then(|snapshot| Instance::<M>::restorable(&snapshot).map(|()| snapshot))
-            {
-                Ok(snapshot) => store_state(instance, states, NAME, state, snapshot),
-                Err(e) => instance.refuse(NAME, &e),
-            }
+            abi::deserialize_state(instance, states, NAME, bytes as *const u8, size, state)
         })
     }
 }

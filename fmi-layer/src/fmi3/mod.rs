@@ -277,7 +277,7 @@ pub unsafe fn fmi3InstantiateCoSimulation<M: Model>(
             magic: MAGIC,
             busy: AtomicBool::new(false),
             instance,
-            states: Vec::new(),
+            states: States::<M>::new(),
             event_mode_used: event_mode_used != FALSE,
             early_return_allowed: early_return_allowed != FALSE,
             event_mode: false,
