@@ -6,7 +6,7 @@
 use crate::model_description::{self as md, Inputs, Outputs};
 use crate::physics::{self, Contact, Direction, Loads, Parameters, STATES, State};
 use crate::solver::{Integrator, LoadRamp, Motion, Switch, SwitchKind};
-use fmi_layer::{EventSink, Model, ModelDescription, Reader, SetReals, StepError};
+use fmi_layer::{EventSink, Model, ModelDescription, Reader, SetReals, StepError, all_finite};
 
 /// One BrakeGroan instance's model: what was set, the motion and the outputs shown.
 pub struct BrakeGroanModel {
@@ -15,6 +15,8 @@ pub struct BrakeGroanModel {
     outputs: Outputs,
     /// `outputs`' Reals by slot, for the layer's reads.
     output_reals: [f64; md::REAL_OUTPUT_COUNT],
+    /// Whether every value of `output_reals` is finite (tested where they are computed).
+    output_reals_finite: bool,
     outputs_stale: bool,
     integrator: Option<Integrator>,
     lifted_pads_reported: bool,
@@ -119,11 +121,13 @@ fn report(events: &mut dyn EventSink, time: f64, switch: &Switch) {
 }
 
 impl BrakeGroanModel {
-    /// The outputs to show until the inputs or the motion change.
+    /// The outputs to show until the inputs or the motion change, with their Reals by slot and
+    /// whether those are all finite.
     #[inline]
-    fn show(&mut self, outputs: Outputs) {
+    fn show(&mut self, outputs: Outputs, reals: [f64; md::REAL_OUTPUT_COUNT], finite: bool) {
         self.outputs = outputs;
-        self.output_reals = outputs.reals();
+        self.output_reals = reals;
+        self.output_reals_finite = finite;
         self.outputs_stale = false;
     }
 
@@ -149,7 +153,8 @@ impl BrakeGroanModel {
             }
             None => Outputs::default(),
         };
-        self.show(shown);
+        let reals = shown.reals();
+        self.show(shown, reals, all_finite(&reals));
     }
 
     /// The loads over the next step: the inputs and their derivatives.
@@ -175,6 +180,7 @@ impl Model for BrakeGroanModel {
             parameters: md::start_parameters(),
             outputs: Outputs::default(),
             output_reals: Outputs::default().reals(),
+            output_reals_finite: true,
             outputs_stale: true,
             integrator: None,
             lifted_pads_reported: false,
@@ -192,6 +198,11 @@ impl Model for BrakeGroanModel {
     #[inline]
     fn real_outputs(&self) -> Option<&[f64]> {
         Some(&self.output_reals)
+    }
+
+    #[inline]
+    fn real_outputs_finite(&self) -> bool {
+        self.output_reals_finite
     }
 
     #[inline]
@@ -294,31 +305,28 @@ impl Model for BrakeGroanModel {
         // Inputs move along their derivatives: the end of this step is where the next begins,
         // unless the master sets new values.
         let inputs = self.inputs.advanced(&slopes, h);
-        let result = result.map_err(|e| e.to_string()).and_then(|()| {
-            if let Some(name) = inputs.first_non_finite() {
-                return Err(format!(
-                    "{name} would leave the finite numbers along its derivative"
-                ));
-            }
-            // A finite state can still give overflowing accelerations (loads near f64::MAX):
-            // such a step is refused, not reported as fine.
-            let end = outputs(integrator, &loads(&inputs));
-            match end.first_non_finite() {
-                Some(name) => Err(format!("{name} is not finite at the step's end")),
-                None => Ok(end),
-            }
-        });
-        match result {
-            Ok(end) => {
-                self.inputs = inputs;
-                self.show(end);
-                Ok(())
-            }
-            Err(e) => {
-                integrator.set_motion(before);
-                Err(StepError::Failed(e))
-            }
-        }
+        let failure = match result {
+            Err(e) => e.to_string(),
+            Ok(()) => match inputs.first_non_finite() {
+                Some(name) => format!("{name} would leave the finite numbers along its derivative"),
+                None => {
+                    // A finite state can still give overflowing accelerations (loads near
+                    // f64::MAX): such a step is refused, not reported as fine. All 14 are
+                    // tested without a branch per value; the name is looked up only on failure.
+                    let end = outputs(integrator, &loads(&inputs));
+                    let reals = end.reals();
+                    if all_finite(&reals) {
+                        self.inputs = inputs;
+                        self.show(end, reals, true);
+                        return Ok(());
+                    }
+                    let name = end.first_non_finite().unwrap_or("an output");
+                    format!("{name} is not finite at the step's end")
+                }
+            },
+        };
+        integrator.set_motion(before);
+        Err(StepError::Failed(failure))
     }
 
     fn input_derivatives_changed(&mut self) {

@@ -346,6 +346,8 @@ impl<M: Model> Instance<M> {
         let slots = self.description().real_output_slot;
         let outputs = self.model.real_outputs().unwrap_or(&[]);
         let mut finite = true;
+        // Tested once for the whole array when the model knows it is finite, else per value.
+        let test_each = !self.model.real_outputs_finite();
         // Outputs from the model's array by slot, in a loop without calls while they last
         // (the usual request); from the first other reference on, each value by itself.
         let mut fast = 0;
@@ -354,7 +356,9 @@ impl<M: Model> Instance<M> {
             let Some(&v) = outputs.get(slot) else {
                 break;
             };
-            finite &= v.is_finite();
+            if test_each {
+                finite &= v.is_finite();
+            }
             *value = v;
             fast += 1;
         }

@@ -35,5 +35,5 @@ pub use description::{
 };
 pub use instance::{Instance, Phase};
 pub use log::{Category, CategoryRefusal, LogFilter, Logger, Silent, Status};
-pub use model::{EventSink, Flow, Model, SetReals, StepError};
+pub use model::{EventSink, Flow, Model, SetReals, StepError, all_finite};
 pub use state::{FmuState, Reader, SnapshotError};

@@ -6,6 +6,12 @@
 use crate::description::ModelDescription;
 use crate::state::Reader;
 
+/// Whether every value is finite: one test for the whole slice, without a branch per value.
+#[inline]
+pub fn all_finite(values: &[f64]) -> bool {
+    values.iter().fold(true, |all, v| all & v.is_finite())
+}
+
 /// What the layer tells a model about the values a `SetReal` call brings.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct SetReals {
@@ -68,6 +74,12 @@ pub trait Model: Send + Sized + 'static {
     /// [`Model::real`].
     fn real_outputs(&self) -> Option<&[f64]> {
         None
+    }
+
+    /// Whether every value of [`Model::real_outputs`] is finite. A model that already tested
+    /// them when it computed them says so here, and the layer's reads skip the test per value.
+    fn real_outputs_finite(&self) -> bool {
+        self.real_outputs().is_some_and(all_finite)
     }
 
     /// The value of Real variable `vr`; `None` if no Real variable has it.
