@@ -165,6 +165,9 @@ pub struct Runner {
     used: bool,
     /// The varying inputs' values of the current run, kept to reuse their memory.
     tables: Vec<Vec<f64>>,
+    /// What `tables` were sampled from: the signals and the grid (start, step, steps). A sweep
+    /// that varies only parameters gives every run the same inputs, which are then sampled once.
+    sampled: Option<(Vec<Signal>, (f64, f64, usize))>,
 }
 
 fn text(e: fmi_import::Error) -> String {
@@ -181,6 +184,7 @@ impl Runner {
             instance: None,
             used: false,
             tables: Vec::new(),
+            sampled: None,
         })
     }
 
@@ -264,10 +268,20 @@ impl Runner {
             .filter(|(_, s)| !matches!(s, Signal::Constant(_)))
             .map(|(vr, s)| (*vr, s))
             .unzip();
+        let grid = (case.start_time, case.step, case.steps);
         let mut tables = std::mem::take(&mut self.tables);
-        tables.resize_with(varying.len(), Vec::new);
-        for (table, signal) in tables.iter_mut().zip(&varying) {
-            signal.sample(case.start_time, case.step, case.steps, table);
+        let same = self
+            .sampled
+            .as_ref()
+            .is_some_and(|(signals, sampled_grid)| {
+                *sampled_grid == grid && signals.iter().eq(varying.iter().copied())
+            });
+        if !same {
+            tables.resize_with(varying.len(), Vec::new);
+            for (table, signal) in tables.iter_mut().zip(&varying) {
+                signal.sample(case.start_time, case.step, case.steps, table);
+            }
+            self.sampled = Some((varying.iter().map(|s| (*s).clone()).collect(), grid));
         }
         let result = self.step_with(case, probe, record, out, &varying_vrs, &tables);
         self.tables = tables;
