@@ -78,7 +78,7 @@ def test_command_runs(command, tmp_path, fmu_path):
 
 def test_python_example_prints_what_the_readme_says(fmu_path, capsys, monkeypatch):
     code = re.search(r"```python\n(.*?)```", SECTION, re.S).group(1)
-    said = re.search(r"prints `([^`]*)`", SECTION).group(1)
+    said = re.search(r"prints\s*```text\n(.*?)```", SECTION, re.S).group(1).strip()
     monkeypatch.setenv("BRAKEGROAN_FMU", fmu_path)
     exec(compile(code, "README groan maps example", "exec"), {})
     assert capsys.readouterr().out.strip() == said
