@@ -168,12 +168,17 @@ def batches(items: list, size: int) -> list:
 
 def batch_size(spec: Spec, todo: int, workers: int) -> int:
     """The spec's, else up to MAX_BATCH runs and BATCHES_PER_WORKER batches per worker, but no
-    fewer than MIN_BATCH runs where every worker still gets one."""
+    fewer than MIN_BATCH runs where every worker still gets one. Where a size down to half of
+    that makes the batch count a multiple of the workers, the largest such is taken: the last
+    round of batches then keeps every worker busy instead of one batch running alone."""
     if spec.batch_size:
         return spec.batch_size
     workers = max(1, workers)
     size = min(MAX_BATCH, math.ceil(todo / (BATCHES_PER_WORKER * workers)))
-    return max(1, size, min(MIN_BATCH, math.ceil(todo / workers)))
+    size = max(1, size, min(MIN_BATCH, math.ceil(todo / workers)))
+    balanced = (s for s in range(size, (size + 1) // 2 - 1, -1)
+                if math.ceil(todo / s) % workers == 0)
+    return next(balanced, size)
 
 
 @contextlib.contextmanager

@@ -12,7 +12,7 @@ import pyarrow.parquet as pq
 import pytest
 
 from brakegroan.spec import Spec, SpecError
-from brakegroan.sweep import sweep
+from brakegroan.sweep import MAX_BATCH, batch_size, batches, sweep
 
 GRID = {"scenario": {"vehicle": "AT"},
         "sweep": {"beta": {"start": 10.0, "stop": 60.0, "num": 4}, "tau": [0.1, 0.2, 0.4, 0.8]}}
@@ -218,3 +218,16 @@ def test_an_interrupted_sweep_keeps_what_finished_and_resumes(tmp_path, fmu_path
     assert done.returncode == 0, done.stderr
     assert done.stdout.startswith(f"{3000 - len(kept)} runs in ")
     assert pq.read_table(out / "runs.parquet").column("run").to_pylist() == list(range(3000))
+
+
+@pytest.mark.parametrize("todo,workers", [(1980, 2), (10000, 2), (100, 3), (16, 2), (7, 4)])
+def test_batches_come_in_whole_rounds_of_the_workers(todo, workers):
+    # docs/sweeps.md: at most 64 runs a batch, and a batch count that is a multiple of the
+    # workers where a size down to half allows it, so no batch is left to run alone at the end
+    spec = Spec.from_dict({"scenario": {"vehicle": "AT"}})
+    size = batch_size(spec, todo, workers)
+    sent = batches(list(range(todo)), size)
+    assert [run for batch in sent for run in batch] == list(range(todo))
+    assert size <= MAX_BATCH
+    if todo >= workers:
+        assert len(sent) % workers == 0, (size, len(sent))
