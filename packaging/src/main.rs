@@ -18,6 +18,8 @@
 //!
 //! `cargo run --release -p packaging [-- --out-dir DIR] [--host-glibc]`
 
+#![forbid(unsafe_code)]
+
 mod fmi3;
 mod pages;
 

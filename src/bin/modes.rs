@@ -5,6 +5,8 @@
 //! `name=value` pairs (FMU parameter names: Jd, Jr, Jb, Jt, kd, kb, kt, cd, cb, ct, dd, dt, rb,
 //! mu_s, mu_k) override it. Prints a table, or with `--json` one JSON object (used by
 //! scripts/paper/report.py to write docs/validation.md).
+
+#![forbid(unsafe_code)]
 use brakegroan::physics::{Mode, Parameters, modal_analysis};
 use std::f64::consts::PI;
 use std::process::ExitCode;

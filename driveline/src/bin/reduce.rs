@@ -5,6 +5,9 @@
 //! parameter set, and the modes of the detailed chain against those of the reduced 4-DOF model;
 //! with `--ssv`, also writes the set as an SSP 1.0 parameter set. A driveline the reduction
 //! refuses is named on stderr with exit status 2.
+
+#![forbid(unsafe_code)]
+
 use brakegroan::physics::Parameters;
 use driveline::modes::{Comparison, compare};
 use driveline::reduction::{Reduction, Step, Target, total_of};
