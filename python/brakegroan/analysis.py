@@ -1,24 +1,17 @@
 """Classification of a run and its metrics (docs/sweeps.md), from the stick/slip switches seen
-at the communication points. The steady orbit (stops per period, period, pattern) and the start
-of the steady state are computed by the paper pipeline's own functions (scripts/paper/paper.py,
-tests/python/reference.py), so a groan map and docs/validation.md use one definition."""
+at the communication points. The classifier is the native one (groan_runner::classify), so a
+sweep worker needs nothing but this package; it implements the orbit definitions of
+docs/validation.md, and the tests compare it run for run with the validation's Python ones."""
 from __future__ import annotations
 
 import functools
 import math
 import sys
 
-import numpy as np
-
 from .fmu import ROOT
 
 CLASSES = ("holds", "slides", "locks", "transient groan", "sustained groan", "irregular",
            "failed")
-# Stick-slip is still going at the end when the last switch is closer to the end than this
-# many of the longest interval between stops of the steady window.
-ACTIVE_INTERVALS = 2.0
-# ... and the steady window holds at least this many stops (two intervals to compare).
-MIN_STOPS = 3
 
 METRICS = ("class", "ends", "first_slip_time", "stick_slip_transitions", "stops_per_period",
            "period", "stick_slip_frequency", "impulse_rate", "max_slip_velocity",
@@ -27,7 +20,7 @@ METRICS = ("class", "ends", "first_slip_time", "stick_slip_transitions", "stops_
 
 @functools.cache
 def paper():
-    """scripts/paper/paper.py (which brings tests/python/reference.py)."""
+    """scripts/paper/paper.py, which draws the figures of a single run (`brakegroan run`)."""
     folder = str(ROOT / "scripts" / "paper")
     if folder not in sys.path:
         sys.path.insert(0, folder)
@@ -45,54 +38,24 @@ def events(outcome: dict) -> list:
 
 def metrics(outcome: dict, stop_time: float, steady_from: float, start_time: float = 0.0,
             step_size: float = math.nan) -> dict:
-    """The run's class and metrics (NaN where a metric does not apply)."""
+    """The run's class and metrics (NaN where a metric does not apply). `step_size` is
+    accepted for the callers' convenience; the classification does not depend on it."""
+    from ._native import classify
+
     nan = math.nan
     m = dict.fromkeys(METRICS, nan)
-    m.update({"class": None, "ends": None, "stops_per_period": None,
-              "stick_slip_transitions": None, "error": outcome.get("error"),
-              "wall_time": float(outcome.get("wall", nan)),
-              "max_slip_velocity": float(outcome["max_abs_slip_velocity"])})
-    times = np.asarray(outcome["switch_times"], dtype=float)
-    to_stick = np.asarray(outcome["switch_to_sticking"], dtype=bool)
     transitions = outcome.get("transitions")
-    m["stick_slip_transitions"] = int(times.size if transitions is None else transitions)
+    m.update({"class": None, "ends": None, "stops_per_period": None,
+              "error": outcome.get("error"),
+              "wall_time": float(outcome.get("wall", nan)),
+              "max_slip_velocity": float(outcome["max_abs_slip_velocity"]),
+              "stick_slip_transitions": int(len(outcome["switch_times"]) if transitions is None
+                                            else transitions)})
     if m["error"]:
         m["class"] = "failed"
         return m
-    initially = bool(outcome["initially_sticking"])
-    breaks, stops = times[~to_stick], times[to_stick]
-    episodes = breaks.size + (0 if initially else 1)      # slip phases
-    if episodes == 0:
-        m["class"] = "holds"
-        return m
-    first_slip = start_time if not initially else float(breaks[0])
-    m["first_slip_time"] = first_slip
-    final_sticking = bool(to_stick[-1]) if times.size else initially
-    window = stops[stops > steady_from]
-    longest = float(np.max(np.diff(window))) if window.size >= 2 else nan
-    active = window.size >= MIN_STOPS and stop_time - times[-1] < ACTIVE_INTERVALS * longest
-    if active:
-        p = paper()
-        run = p.Run("sweep", step_size, {}, events(outcome))
-        o = p.orbit(run, t_min=steady_from)
-        if o["n"] is None:
-            m["class"] = "irregular"
-            return m
-        m["class"] = "sustained groan"
-        m["stops_per_period"] = int(o["n"])
-        m["period"] = float(o["period"])
-        m["stick_slip_frequency"] = o["n"] / o["period"]      # as report.py's rate()
-        m["impulse_rate"] = 2.0 * m["stick_slip_frequency"]   # one impulse per switch
-        m["steady_start"] = p.steady_start(run, o)
-        m["transient_length"] = m["steady_start"] - first_slip
-        return m
-    m["ends"] = "lock" if final_sticking else "sliding"
-    if episodes == 1 and stops.size == 0:
-        m["class"] = "slides"
-    elif episodes == 1 and final_sticking:
-        m["class"] = "locks"
-        m["transient_length"] = float(times[-1]) - first_slip
-    else:
-        m["class"] = "transient groan"
-        m["transient_length"] = float(times[-1]) - first_slip
+    m.update(classify(bool(outcome["initially_sticking"]),
+                      [float(t) for t in outcome["switch_times"]],
+                      [bool(s) for s in outcome["switch_to_sticking"]],
+                      float(start_time), float(stop_time), float(steady_from)))
     return m

@@ -3,6 +3,7 @@
 //! switches and peak slip velocity, or a recorded trace as bytes of f64).
 #![forbid(unsafe_code)]
 
+use groan_runner::classify::{Switches, Window};
 use groan_runner::{Case, Kind, Output, Probe, Record, Signal};
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
@@ -137,7 +138,56 @@ impl Runner {
     }
 }
 
+/// classify(initially_sticking, switch_times, switch_to_sticking, start_time, stop_time,
+/// steady_from): a run's class and metrics (docs/sweeps.md) as a dict; NaN or None where a
+/// metric does not apply.
+#[pyfunction]
+fn classify<'py>(
+    py: Python<'py>,
+    initially_sticking: bool,
+    switch_times: Vec<f64>,
+    switch_to_sticking: Vec<bool>,
+    start_time: f64,
+    stop_time: f64,
+    steady_from: f64,
+) -> PyResult<Bound<'py, PyDict>> {
+    if switch_times.len() != switch_to_sticking.len() {
+        return Err(PyValueError::new_err(format!(
+            "{} switch times but {} switch states",
+            switch_times.len(),
+            switch_to_sticking.len()
+        )));
+    }
+    let m = groan_runner::classify::classify(
+        Switches {
+            initially_sticking,
+            times: &switch_times,
+            to_sticking: &switch_to_sticking,
+        },
+        Window {
+            start_time,
+            stop_time,
+            steady_from,
+        },
+    );
+    let d = PyDict::new(py);
+    d.set_item("class", m.class.name())?;
+    d.set_item(
+        "ends",
+        m.ends_sticking.map(|s| if s { "lock" } else { "sliding" }),
+    )?;
+    d.set_item("first_slip_time", m.first_slip_time)?;
+    d.set_item("stops_per_period", m.stops_per_period)?;
+    d.set_item("period", m.period)?;
+    d.set_item("stick_slip_frequency", m.stick_slip_frequency)?;
+    d.set_item("impulse_rate", m.impulse_rate)?;
+    d.set_item("transient_length", m.transient_length)?;
+    d.set_item("steady_start", m.steady_start)?;
+    Ok(d)
+}
+
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
-    m.add_class::<Runner>()
+    m.add_class::<Runner>()?;
+    m.add_function(wrap_pyfunction!(classify, m)?)
 }

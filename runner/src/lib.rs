@@ -7,6 +7,8 @@
 //! Nothing here is specific to one model: the caller resolves names to value references.
 #![forbid(unsafe_code)]
 
+pub mod classify;
+
 use fmi_import::{Instance, Library};
 use std::path::Path;
 use std::sync::Arc;

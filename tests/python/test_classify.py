@@ -51,3 +51,58 @@ def test_deep_fast_release_slides(vehicle, fmu_path):
     assert m["ends"] == "sliding"
     assert m["first_slip_time"] == pytest.approx(math.ceil(tau * math.atanh(0.5) / 1e-4) * 1e-4)
     assert m["stick_slip_transitions"] == 1
+
+
+def outcomes_of(grid: dict, fmu_path) -> list:
+    """(outcome, stop time, steady window start) of every run of a sweep grid, run natively."""
+    from brakegroan.engines import engine
+    from brakegroan.spec import Spec
+    from brakegroan.sweep import plan
+
+    p = plan(Spec.from_dict(grid), fmu_path)
+    outcomes = engine(p.fmu, "native").run([item[1] for item in p.items], p.probe)
+    return [(o, stop, steady) for (_, _, stop, steady, _), o in zip(p.items, outcomes)]
+
+
+def truncated(outcome: dict, keep: int) -> dict:
+    """The outcome as if the run had stopped after its first `keep` switches."""
+    return dict(outcome, switch_times=outcome["switch_times"][:keep],
+                switch_to_sticking=outcome["switch_to_sticking"][:keep], transitions=None)
+
+
+def test_native_classifier_is_the_validation_definition_run_for_run(fmu_path):
+    """The package classifies natively; the validation's orbit functions (in Python, through
+    tests/python/classify_reference.py) must give every metric exactly, over runs of every
+    class: releases from shallow and slow to deep and fast, forces that hold, and the same
+    runs cut short at many points (transient groan, locks, irregular windows)."""
+    import classify_reference as reference
+    from brakegroan.analysis import metrics
+
+    cases = []
+    for vehicle in ("AT", "MT"):
+        grid = {"scenario": {"vehicle": vehicle},
+                "sweep": {"beta": [5.0, 30.0, 120.0, 3000.0], "tau": [0.01, 0.1, 0.4, 0.8],
+                          "force_offset": [0.0, 16.0]}}
+        cases += outcomes_of(grid, fmu_path)
+    seen = set()
+    compared = 0
+    for outcome, stop, steady in cases:
+        n = len(outcome["switch_times"])
+        for keep in sorted({n, n - 1, n - 2, n // 2, n // 3, 3, 2, 1, 0}):
+            if keep < 0:
+                continue
+            o = truncated(outcome, keep) if keep < n else outcome
+            t_stop = o["switch_times"][-1] + 0.01 if keep < n and keep else stop
+            for steady_from in (steady, 0.0):
+                native = metrics(o, t_stop, steady_from)
+                expected = reference.metrics(o, t_stop, steady_from)
+                for key in expected:
+                    if key == "wall_time":
+                        continue
+                    a, b = native[key], expected[key]
+                    assert a == b or (a != a and b != b), (key, a, b, keep, steady_from)
+                seen.add(native["class"])
+                compared += 1
+    assert compared > 900
+    assert seen == {"holds", "slides", "locks", "transient groan", "sustained groan",
+                    "irregular"}, seen
