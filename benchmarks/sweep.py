@@ -14,7 +14,8 @@ Dask workers, a 100 x 100 map end to end, and fmpy + Dask for the ratio.
    (cluster start-up not included).
 3. map: `brakegroan sweep` of a --map x --map beta x tau grid on 2 local workers, the whole
    command (cluster start-up, Parquet, heatmap) timed.
-4. fmpy: the 4 x 4 grid of the tests through `--engine fmpy` and `--engine native`, 2 workers.
+4. fmpy: the 4 x 4 grid of the tests through `--engine fmpy` and `--engine native`, 2 workers;
+   and the same runs as a loop over fmpy's `simulate_fmu`, the way a user would without us.
 """
 from __future__ import annotations
 
@@ -175,6 +176,7 @@ def fmpy_ratio(args, tmp, fmu_path):
         start = time.perf_counter()
         run_batch(p.fmu, name, p.items, p.probe)
         alone[name] = time.perf_counter() - start
+    loop = simulate_fmu_loop(p, fmu_path)
     print("## 4. fmpy + Dask against native + Dask: the 4 x 4 grid, 2 workers\n")
     print("| engine | runs (s, warm cluster) | whole command (s) | the 16 runs in one process, no Dask (s) |")
     print("|---|---|---|---|")
@@ -183,6 +185,33 @@ def fmpy_ratio(args, tmp, fmu_path):
     print(f"\nratio fmpy / native: {times['fmpy'] / times['native']:.0f}x for the runs on the "
           f"cluster, {walls['fmpy'] / walls['native']:.1f}x for the whole command, "
           f"{alone['fmpy'] / alone['native']:.0f}x for the runs alone\n")
+    print(f"The same 16 runs as a loop over fmpy's `simulate_fmu` (the FMU file, its input "
+          f"table, 2 outputs recorded), in one process: {loop:.2f} s, "
+          f"{loop / alone['native']:.0f}x the native runs alone\n")
+
+
+def simulate_fmu_loop(p, fmu_path) -> float:
+    """Seconds for the plan's runs as a user's loop over fmpy.simulate_fmu: the FMU file, the
+    start values by name, the inputs as a table at the communication points (which are
+    fmpy's output interval in Co-Simulation)."""
+    import numpy as np
+    from fmpy import simulate_fmu
+
+    from brakegroan.engines import sample
+
+    names = {v.vr: n for n, v in p.fmu.description.variables.items()}
+    start = time.perf_counter()
+    for _, (start_values, inputs, t0, h, steps), *_ in p.items:
+        columns = [(names[vr], sample(k, v, t0, h, steps)) for vr, k, v in inputs]
+        table = np.zeros(steps + 1, dtype=[("time", float)] + [(n, float) for n, _ in columns])
+        table["time"] = t0 + h * np.arange(steps + 1)
+        for n, values in columns:
+            table[n] = values
+        simulate_fmu(str(fmu_path), start_values={names[vr]: x for vr, x in start_values},
+                     input=table, step_size=h, output_interval=h, start_time=t0,
+                     stop_time=t0 + h * steps,
+                     output=[names[p.probe[0][0]], names[p.probe[1][0]]])
+    return time.perf_counter() - start
 
 
 def main():
