@@ -221,3 +221,68 @@ fn a_coefficient_at_the_bound_is_refused_naming_its_inertia() {
     assert_eq!((e.name, e.value), ("Jd", 1.0));
     assert!(e.rule.contains("overflow"), "{e}");
 }
+
+/// Slipping equations whose eigenvalue iteration does not converge while the sticking ones
+/// (rotor and brake as one body) do: found by a random search over wide parameter ranges.
+/// Either system failing is enough to refuse.
+const SLIPPING_SCALES_TOO_FAR_APART: Parameters = Parameters {
+    jd: 8.28628251784516e-16,
+    jr: 4.403222630910031e-12,
+    jb: 1.5263563428871385e-16,
+    jt: 6.676435992850516e-11,
+    kd: 712821711216227.8,
+    kb: 2.820099953179607e23,
+    kt: 7.776256468050142e18,
+    cd: 384.719547675727,
+    cb: 9.333691188304503e26,
+    ct: 10996448852.871119,
+    dd: 4.3491053854388105e24,
+    dt: 1795515194.435286,
+    ..Parameters::AUTOMATIC
+};
+
+#[test]
+fn slipping_equations_alone_failing_to_converge_are_refused() {
+    let p = SLIPPING_SCALES_TOO_FAR_APART;
+    assert_eq!(eigenvalues(&slipping_system(&p).a), None);
+    assert!(eigenvalues(&sticking_system(&p).a).is_some());
+    let e = p.validate().unwrap_err();
+    // the brake's row holds the largest coefficient, cb / Jb = 6.1e42 /s
+    assert_eq!((e.name, e.value), ("Jb", p.jb));
+    assert!(e.to_string().contains("do not converge"), "{e}");
+}
+
+/// The automatic vehicle with one damping (or mu_k) set to `value`.
+fn with_damping(name: &str, value: f64) -> Parameters {
+    let mut p = Parameters::AUTOMATIC;
+    *match name {
+        "cd" => &mut p.cd,
+        "cb" => &mut p.cb,
+        "ct" => &mut p.ct,
+        "dd" => &mut p.dd,
+        "dt" => &mut p.dt,
+        _ => &mut p.mu_k,
+    } = value;
+    p
+}
+
+#[test]
+fn zero_dampings_and_equal_friction_coefficients_are_physical() {
+    // dampings and mu_k may be zero but not negative; mu_s may equal mu_k but not be less
+    for name in ["cd", "cb", "ct", "dd", "dt", "mu_k"] {
+        let zero = with_damping(name, 0.0);
+        assert!(zero.validate().is_ok(), "{name} = 0: {:?}", zero.validate());
+        let e = with_damping(name, -1e-9).validate().unwrap_err();
+        assert_eq!((e.name, e.rule), (name, "must be >= 0"), "{name}");
+    }
+    let equal = Parameters {
+        mu_s: Parameters::AUTOMATIC.mu_k,
+        ..Parameters::AUTOMATIC
+    };
+    assert!(equal.validate().is_ok());
+    let below = Parameters {
+        mu_s: Parameters::AUTOMATIC.mu_k * (1.0 - f64::EPSILON),
+        ..Parameters::AUTOMATIC
+    };
+    assert_eq!(below.validate().unwrap_err().rule, "must be >= mu_k");
+}
