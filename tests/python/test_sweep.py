@@ -105,6 +105,26 @@ def test_scheduler_with_two_workers_equals_serial(serial, tmp_path, fmu_path):
             p.wait(timeout=60)
 
 
+def test_a_worker_needs_only_the_package(tmp_path, fmu_path):
+    """A cluster's workers share no file system with the client: a batch must run and classify
+    with nothing of the repository but the installed package (no scripts/, no tests/)."""
+    code = f"""
+import sys
+from brakegroan.fmu import Fmu
+from brakegroan.spec import Spec
+from brakegroan.sweep import plan, run_batch
+p = plan(Spec.from_dict({GRID!r}), {str(fmu_path)!r})
+rows = run_batch(Fmu.read({str(fmu_path)!r}), "native", p.items, p.probe)
+assert {{r["class"] for r in rows}} >= {{"sustained groan"}}, rows
+print(sorted(m for m in sys.modules if m in ("paper", "reference", "figures", "report")))
+"""
+    done = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True,
+                          text=True, env={k: v for k, v in os.environ.items()
+                                          if k != "PYTHONPATH"})
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.strip() == "[]", done.stdout
+
+
 def test_fmpy_engine_gives_the_native_switches_and_metrics(tmp_path, fmu_path):
     spec = {"scenario": {"vehicle": "MT"}, "sweep": {"beta": [20.0, 40.0], "tau": [0.2, 0.4]}}
     native, fmpy = tmp_path / "native", tmp_path / "fmpy"
