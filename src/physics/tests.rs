@@ -94,6 +94,8 @@ fn static_equilibrium_balances_the_loads() {
         assert!((p.kb * x[index::BRAKE_ANGLE] - (td + tv)).abs() < 1e-9);
         // The slip line of paper Eq. 8: 76.8 / (0.12 * 0.6) = 1066.67 N for the AT load.
         assert!((slip_line(&p, 76.8, 0.0) - 76.8 / 0.072).abs() < 1e-9);
+        // With both loads: the force whose static limit rb mu_s Fn is the torque at rest.
+        assert!((slip_line(&p, td, tv) - torque / (p.rb * p.mu_s)).abs() < 1e-9);
     }
 }
 
