@@ -1,5 +1,6 @@
 """Groan-map heatmaps: one PNG for each pair of swept names, the class as colour and the
-stick-slip frequency of the sustained groan as contours."""
+stick-slip frequency of the sustained groan as contours; a sweep of one name gets a strip of
+the classes over it, above the stick-slip frequency."""
 from __future__ import annotations
 
 import collections
@@ -101,11 +102,40 @@ def _tick(v) -> str:
     return f"{v:.0f}" if abs(v) >= 1000 else f"{v:.4g}"
 
 
+def strip(rows: list, a: str, path: pathlib.Path, title: str) -> pathlib.Path:
+    """One swept name: the class of each run as a coloured mark along it (top) and the
+    stick-slip frequency of the sustained-groan runs (bottom)."""
+    fig, (top, bottom) = plt.subplots(2, 1, sharex=True, figsize=(7.5, 4.2),
+                                      gridspec_kw={"height_ratios": (1, 4)})
+    present = sorted({r["class"] for r in rows}, key=CLASSES.index)
+    values = [r[a] for r in rows]
+    names = _ordered({v for v in values if isinstance(v, str)})
+    x = np.array([names.index(v) if isinstance(v, str) else v for v in values], dtype=float)
+    if names:                                     # vehicle: one position per preset
+        bottom.set_xticks(range(len(names)), names)
+    top.scatter(x, np.zeros_like(x), c=[COLORS[r["class"]] for r in rows], marker="|", s=400)
+    top.set_yticks([])
+    top.set_title(title)
+    f = np.array([r["stick_slip_frequency"] for r in rows], dtype=float)
+    groan = np.isfinite(f)
+    bottom.plot(x[groan], f[groan], "o", color=COLORS["sustained groan"], ms=4)
+    bottom.set(xlabel=_label(a), ylabel="stick-slip frequency (Hz)")
+    top.legend(handles=[Patch(color=COLORS[c], label=c) for c in present], loc="upper left",
+               bbox_to_anchor=(1.01, 1.0), fontsize=8, title="class", title_fontsize=7)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=100, bbox_inches="tight")
+    plt.close(fig)
+    return path
+
+
 def heatmaps(rows: list, spec, out: pathlib.Path) -> list:
     names = spec.swept
     grid = spec.samples is None
     vehicle = spec.scenario["vehicle"]
     paths = []
+    if len(names) == 1:
+        title = f"groan map ({vehicle}): {names[0]}, {len(rows)} runs"
+        paths.append(strip(rows, names[0], out / f"groan-{names[0]}.png", title))
     for a, b in itertools.combinations(names, 2):
         title = f"groan map ({vehicle}): {a} x {b}, {len(rows)} runs"
         paths.append(heatmap(rows, a, b, out / f"heatmap-{a}-{b}.png", grid, title))

@@ -243,7 +243,7 @@ def sweep(spec_or_path, out, *, workers: int | None = None, scheduler: str | Non
         from .plots import heatmaps
 
         for path in heatmaps(rows, spec, out):
-            echo(f"heatmap -> {path}")
+            echo(f"groan map -> {path}")
     return rows
 
 

@@ -125,6 +125,18 @@ print(sorted(m for m in sys.modules if m in ("paper", "reference", "figures", "r
     assert done.stdout.strip() == "[]", done.stdout
 
 
+def test_a_sweep_of_one_name_draws_its_classes_along_it(tmp_path, fmu_path):
+    """No pair of names to map: one figure over the single swept name instead."""
+    spec = {"scenario": {"vehicle": "AT", "stop_time": 0.5},
+            "sweep": {"tau": [0.01, 0.1, 0.4]}}
+    rows = sweep(Spec.from_dict(spec), tmp_path, serial=True, fmu=fmu_path, progress=False,
+                 echo=lambda *_: None)
+    assert len(rows) == 3
+    figure = tmp_path / "groan-tau.png"
+    assert figure.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert not list(tmp_path.glob("heatmap-*.png"))
+
+
 def test_fmpy_engine_gives_the_native_switches_and_metrics(tmp_path, fmu_path):
     spec = {"scenario": {"vehicle": "MT"}, "sweep": {"beta": [20.0, 40.0], "tau": [0.2, 0.4]}}
     native, fmpy = tmp_path / "native", tmp_path / "fmpy"
