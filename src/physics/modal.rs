@@ -34,7 +34,7 @@ pub struct Mode {
     pub damped_hz: f64,
     /// Undamped natural frequency |lambda| / 2 pi (Hz).
     pub undamped_hz: f64,
-    /// Damping ratio -Re lambda / |lambda| (1 for a real negative eigenvalue).
+    /// Damping ratio -Re lambda / |lambda| (1 for a real negative eigenvalue, 0 for a zero one).
     pub damping_ratio: f64,
 }
 
@@ -52,7 +52,9 @@ impl ModalAnalysis {
     }
 }
 
-fn modes_of(eigenvalues: impl Iterator<Item = Complex<f64>>) -> Vec<Mode> {
+/// The modes of a set of eigenvalues; a zero eigenvalue (a free rigid-body motion) has damping
+/// ratio 0.
+pub(super) fn modes_of(eigenvalues: impl Iterator<Item = Complex<f64>>) -> Vec<Mode> {
     let mut modes: Vec<Mode> = eigenvalues
         // One of each conjugate pair; real eigenvalues are kept once each.
         .filter(|l| l.im >= 0.0)

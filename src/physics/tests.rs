@@ -288,3 +288,50 @@ fn zero_dampings_and_equal_friction_coefficients_are_physical() {
     };
     assert_eq!(below.validate().unwrap_err().rule, "must be >= mu_k");
 }
+
+/// Valid parameters (inertias from 1e-29 to 1e-10 kg m^2) whose slipping eigenvalues need more
+/// than 40 QR sweeps: found by a random search over wide parameter ranges.
+const SLOW_TO_CONVERGE: Parameters = Parameters {
+    jd: 1.1942543119709165e-10,
+    jr: 2.8151227975830625e-11,
+    jb: 9.607833195963072e-15,
+    jt: 1.8745662406513382e-29,
+    kd: 4617841606.166656,
+    kb: 1.045587433277134e30,
+    kt: 2.6480648896062685e20,
+    cd: 2.2362246286406979e18,
+    cb: 0.010799742076337349,
+    ct: 5.967625160254538e29,
+    dd: 27.667742805035864,
+    dt: 1.976845686046923e19,
+    ..Parameters::AUTOMATIC
+};
+
+#[test]
+fn the_sweep_bound_is_per_eigenvalue_as_lapack_counts_it() {
+    // 30 max(10, n) sweeps for the 8 x 8 slipping matrix: 300, not 30 + 10
+    use nalgebra::{DMatrix, linalg::Schur};
+    let a = slipping_system(&SLOW_TO_CONVERGE).a;
+    let dynamic = DMatrix::from_column_slice(8, 8, a.as_slice());
+    assert!(Schur::try_new(dynamic, f64::EPSILON, 40).is_none());
+    assert!(eigenvalues(&a).is_some());
+    assert!(SLOW_TO_CONVERGE.validate().is_ok());
+}
+
+#[test]
+fn a_zero_eigenvalue_is_a_mode_with_no_damping_ratio() {
+    // a free rigid-body motion: |lambda| = 0, reported with ratio 0 rather than 0 / 0
+    use nalgebra::Complex;
+    let modes = modal::modes_of([Complex::new(0.0, 0.0), Complex::new(-2.0, 0.0)].into_iter());
+    assert_eq!(modes.len(), 2);
+    let zero = modes
+        .iter()
+        .find(|m| m.undamped_hz == 0.0)
+        .expect("the zero mode");
+    assert_eq!(zero.damping_ratio, 0.0);
+    let real = modes
+        .iter()
+        .find(|m| m.undamped_hz > 0.0)
+        .expect("the real mode");
+    assert_eq!(real.damping_ratio, 1.0);
+}
