@@ -6,10 +6,12 @@
 #   scripts/mutants.sh [options] [FILE ...]
 #
 # FILE: source files or globs to mutate (relative to the repository). Default: the model
-# crate's physics, solver and instance code, plus the generic FMI layer crate when the
-# workspace has one (a member whose name contains "fmi").
+# crate's physics and solver.
 #
 # Options:
+#   --layer        mutate the generic FMI layer (fmi-layer/: the version-independent instance,
+#                  FMU states, both ABIs) and BrakeGroan's side of its model trait (src/model.rs)
+#                  instead, tested with the unit tests and the C-ABI integration tests
 #   --re REGEX     only mutants whose description matches (e.g. 'Curvature|lift_off')
 #   --shard K/N    the K-th of N slices of the mutants (K from 0), to spread a full run out
 #   --list         list the mutants and exit, building nothing
@@ -17,27 +19,31 @@
 #   --pytest       test each mutant with the FMU-level pytest suite too (packages the mutated
 #                  FMU in release and runs tests/python: minutes per mutant)
 #   --jobs N       mutants built and tested at once (default 1: the build is the bottleneck)
+#   --timeout S    seconds a mutant's tests may take (default: cargo-mutants' own, 5 times the
+#                  unmutated run and at least 20 s); a wrong equation can make the solver crawl
+#                  through tests that fail only after a minute
 #   --out DIR      where cargo-mutants writes mutants.out/ (default: the repository root)
 #
-# The Rust tests run with `--lib` (unit tests; integration tests of the C ABI are left to the
-# full suite), which keeps each mutant to seconds after its incremental build. Needs
-# cargo-mutants: `cargo install cargo-mutants --locked`.
+# The physics and solver mutants run the unit tests only (`--lib`), which keeps each to
+# seconds after its incremental build. Needs cargo-mutants: `cargo install cargo-mutants --locked`.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 
 invocation="$*"
-regex="" shard="" layer=0 list=0 iterate=0 pytest=0 jobs=1 out="." files=()
+regex="" shard="" layer=0 list=0 iterate=0 pytest=0 jobs=1 timeout="" out="." files=()
 while (($#)); do
     case "$1" in
+        --layer) layer=1; shift ;;
         --re) regex="$2"; shift 2 ;;
+        --timeout) timeout="$2"; shift 2 ;;
         --shard) shard="$2"; shift 2 ;;
         --list) list=1; shift ;;
         --iterate) iterate=1; shift ;;
         --pytest) pytest=1; shift ;;
         --jobs) jobs="$2"; shift 2 ;;
         --out) out="$2"; shift 2 ;;
-        -h|--help) sed -n '2,25p' "$0"; exit 0 ;;
+        -h|--help) sed -n '2,32p' "$0"; exit 0 ;;
         -*) echo "mutants.sh: unknown option $1" >&2; exit 2 ;;
         *) files+=("$1"); shift ;;
     esac
@@ -48,18 +54,10 @@ if ! command -v cargo-mutants >/dev/null; then
     exit 2
 fi
 
-if ((${#files[@]} == 0)); then
-    files=("src/physics/*.rs" "src/solver/*.rs" "src/instance/*.rs")
-    # The generic FMI layer, once it is a crate of its own in the workspace.
-    while IFS= read -r dir; do
-        [[ -n "$dir" ]] && files+=("$dir/src/**/*.rs") && layer=1
-    done < <(cargo metadata --no-deps --format-version 1 | python3 -c '
-import json, os, sys
-root = sys.argv[1]
-for p in json.load(sys.stdin)["packages"]:
-    if "fmi" in p["name"].lower():
-        print(os.path.relpath(os.path.dirname(p["manifest_path"]), root))
-' "$root")
+if ((layer)); then
+    files+=("fmi-layer/src/**/*.rs" "src/model.rs")
+elif ((${#files[@]} == 0)); then
+    files=("src/physics/*.rs" "src/solver/*.rs")
 fi
 
 # Each mutant is built in a copy of the tree; copying target/ starts that copy warm.
@@ -69,18 +67,27 @@ for f in "${files[@]}"; do
 done
 # The tests themselves are not mutated.
 args+=(--exclude "**/tests.rs" --exclude "**/tests_*.rs" --exclude "**/tests_*/**")
-# The FMI layer is exercised by the model crate's tests as much as by its own: test them all.
-((layer)) && args+=(--test-workspace=true)
+# The FMI layer is exercised through BrakeGroan's C ABI as much as by its own unit tests.
+if ((layer)); then
+    args+=(--package fmi-layer --package brakegroan --test-package brakegroan --test-package fmi-layer)
+fi
 [[ -n "$regex" ]] && args+=(--re "$regex")
 [[ -n "$shard" ]] && args+=(--shard "$shard")
+[[ -n "$timeout" ]] && args+=(--minimum-test-timeout "$timeout")
 ((iterate)) && args+=(--iterate)
 
 if ((list)); then
     exec cargo mutants --list "${args[@]}"
 fi
 
-# Build and run the unit tests only (-C reaches the build as well as the run).
+# Build and run the unit tests (-C reaches the build as well as the run), and for the layer
+# the integration tests that drive it through the C ABI.
 args+=(--cargo-arg=--lib)
+if ((layer)); then
+    for t in abi_robustness abi_hostile abi_fmi3 abi_random; do
+        args+=(--cargo-arg=--test --cargo-arg="$t")
+    done
+fi
 test_args=()
 if ((pytest)); then
     # tests/fmu_suite.rs packages the mutated tree's FMU and runs pytest against it; it is
