@@ -67,6 +67,55 @@ fn a_backward_shear_torque_breaks_away_backward() {
     assert_eq!(fresh.contact(), Contact::Slipping(Direction::Backward));
 }
 
+/// A stick that follows a slip has the rotor displaced from the pad by the distance slipped; the
+/// backward breakaway's switching function carries that offset with the same sign as the
+/// forward one's does. Sticking near the backward load's equilibrium with the rotor 2 mrad ahead
+/// of (and behind) the pad, rotor and pad moving backward, the shear torque swings; with the
+/// limit halfway up to its first backward peak, the stick breaks backward where the exact
+/// torque first reaches the limit.
+#[test]
+fn a_backward_breakaway_after_a_slip_carries_the_rotor_pad_offset() {
+    use super::reference::integrator_at;
+    use crate::physics::{BREAKAWAY_TOLERANCE, index::ROTOR_ANGLE};
+    const H: f64 = 0.03;
+    for offset in [2e-3, -2e-3] {
+        let mut x = static_equilibrium(&AT, -76.8, 0.0);
+        x[ROTOR_ANGLE] += offset;
+        // rotor and pad moving backward together: the torque swings up from the start
+        x[5] = -0.1;
+        x[6] = -0.1;
+        let exact = Exact::sticking(&AT, &x, Linear::constant(-76.8), Linear::default());
+        // the backward shear torque, positive
+        let torque = -exact.sticking_torque(&AT);
+        let peak = exact.first_extremum(&torque, 0.0, H, true);
+        let (start, top) = (exact.value(&torque, 0.0).0, exact.value(&torque, peak).0);
+        assert!(start < top, "{start} {top}");
+        let limit = 0.5 * (start + top);
+        let entry = exact
+            .first_reaching(&torque, limit, 0.0, peak)
+            .expect("reaches the limit");
+        assert!((exact.value(&torque, entry).0 - limit).abs() < 1e-9);
+        let loads = Loads {
+            normal_force: limit / (AT.rb * AT.mu_s * (1.0 + BREAKAWAY_TOLERANCE)),
+            drive_torque: -76.8,
+            slope_torque: 0.0,
+        };
+        let mut integrator = integrator_at(x, Contact::Sticking, &loads);
+        let mut switches = Vec::new();
+        integrator
+            .step(&LoadRamp::constant(loads), H, &mut |s| switches.push(s))
+            .unwrap();
+        let first = switches.first().expect("the stick breaks");
+        assert_eq!(first.kind, SwitchKind::Breakaway(Direction::Backward));
+        assert!(
+            (first.offset - entry).abs() < 1e-9,
+            "{offset}: {} vs {entry}",
+            first.offset
+        );
+        assert!((first.torque + limit).abs() < 1e-6, "{}", first.torque);
+    }
+}
+
 /// The state, and the first and second derivatives, that the solver reports against the exact
 /// solution's, for sticking (with the shear torque's rate) and slipping.
 #[test]
