@@ -491,6 +491,18 @@ fn a_long_step_that_could_switch_is_refused_before_it_starts() {
     let before = *integrator.motion();
     assert!(integrator.step(&ramp, 1e4, &mut |_| {}).is_err());
     assert_eq!(*integrator.motion(), before);
+    // Slipping under a force that would hold a stick for good: the slip must first stop, so a
+    // settled stick's shortcut does not apply either.
+    let (mut integrator, loads) = at_rest(slip_line() + 100.0);
+    let mut motion = *integrator.motion();
+    motion.state[index::ROTOR_SPEED] = 0.5;
+    motion.contact = Contact::Slipping(Direction::Forward);
+    integrator.set_motion(motion);
+    let e = integrator
+        .step(&LoadRamp::constant(loads), 1e4, &mut |_| {})
+        .unwrap_err();
+    assert!(matches!(e, SolverError::TooStiff { .. }), "{e}");
+    assert_eq!(*integrator.motion(), motion);
 }
 
 #[test]
