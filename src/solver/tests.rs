@@ -468,6 +468,46 @@ fn a_settled_stick_is_propagated_to_any_horizon() {
 }
 
 #[test]
+fn a_settled_stick_needs_its_margin_to_the_limit_to_exceed_its_energy_and_rounding() {
+    // 1 N (0.072 N.m of friction) over the slip line at rest: settled, any horizon; so is the
+    // stick knocked at 1e-4 rad/s, and one at rest 1e-8 of the load over. Knocked at 1e-3 rad/s, the ringing's energy could carry the
+    // torque to the limit, and at rest within 1e-12 of the limit the margin is inside the
+    // solver's rounding allowance: nothing proves the stick holds, and the long step is refused.
+    let long = |integrator: &mut Integrator, loads: Loads| {
+        integrator.step(&LoadRamp::constant(loads), 1e4, &mut |_| {})
+    };
+    let (mut integrator, loads) = at_rest(slip_line() + 1.0);
+    assert!(long(&mut integrator, loads).is_ok());
+    assert_eq!(integrator.contact(), Contact::Sticking);
+    let equilibrium = physics::static_equilibrium(&AT, LOAD, 0.0);
+    for knock in [1e-4, 1e-3] {
+        let (mut integrator, loads) = at_rest(slip_line() + 1.0);
+        let mut motion = *integrator.motion();
+        motion.state[index::DRIVE_SPEED] = knock;
+        integrator.set_motion(motion);
+        let result = long(&mut integrator, loads);
+        if knock < 5e-4 {
+            // rung down to the equilibrium, still stuck
+            assert!(result.is_ok(), "{result:?}");
+            assert!((integrator.state() - equilibrium).amax() < 1e-12);
+        } else {
+            assert!(
+                matches!(result, Err(SolverError::TooStiff { .. })),
+                "{result:?}"
+            );
+            assert_eq!(*integrator.motion(), motion);
+        }
+    }
+    // 1e-8 of the load over the limit is far more than rounding: settled.
+    let (mut integrator, loads) = at_rest(slip_line() * (1.0 + 1e-8));
+    assert!(long(&mut integrator, loads).is_ok());
+    assert!((integrator.state() - equilibrium).amax() < 1e-12);
+    let (mut integrator, loads) = at_rest(slip_line() * (1.0 + 1e-12));
+    let e = long(&mut integrator, loads).unwrap_err();
+    assert!(matches!(e, SolverError::TooStiff { .. }), "{e}");
+}
+
+#[test]
 fn a_long_step_that_could_switch_is_refused_before_it_starts() {
     // Slipping, or sticking near the limit, or with ramping loads: nothing proves the contact
     // holds, so the step is refused having done nothing (reached 0, motion unchanged).
