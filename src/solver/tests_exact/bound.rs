@@ -80,3 +80,47 @@ fn the_bound_clears_a_piece_exactly_when_its_ends_are_below_the_worst_bend() {
         }
     }
 }
+
+/// A settled stick's long step is one exact jump, `x_eq + exp(A h) (x - x_eq)`. With a millionth
+/// of the paper's dampings the ringing outlasts the step, so the jump must carry it: after
+/// 1e4 s (1.2e7 pieces, more than a step may take) the state is the exact solution's, not the
+/// equilibrium. (Without any damping nothing proves the energy never grows: no shortcut.)
+#[test]
+fn a_lightly_damped_settled_stick_rings_on_through_a_long_step() {
+    use super::reference::assert_close;
+    use crate::physics::{Contact, Loads, index::DRIVE_SPEED};
+    use crate::solver::{Integrator, LoadRamp, Motion};
+    let light = Parameters {
+        cd: AT.cd * 1e-6,
+        cb: AT.cb * 1e-6,
+        ct: AT.ct * 1e-6,
+        dd: AT.dd * 1e-6,
+        dt: AT.dt * 1e-6,
+        ..AT
+    };
+    let loads = Loads {
+        normal_force: physics::slip_line(&light, 76.8, 0.0) + 1.0,
+        drive_torque: 76.8,
+        slope_torque: 0.0,
+    };
+    let h = 1e4;
+    let h_needs_more_pieces_than_allowed =
+        |i: &Integrator| h / i.max_piece() > crate::solver::MAX_PIECES_PER_STEP;
+    let mut x = static_equilibrium(&light, 76.8, 0.0);
+    x[DRIVE_SPEED] = 1e-4;
+    let mut integrator = Integrator::at_equilibrium(&light, &loads);
+    integrator.set_motion(Motion {
+        state: x,
+        contact: Contact::Sticking,
+        transitions: 0,
+    });
+    assert!(h_needs_more_pieces_than_allowed(&integrator));
+    integrator
+        .step(&LoadRamp::constant(loads), h, &mut |s| panic!("{s:?}"))
+        .expect("a settled stick takes any step");
+    let exact = Exact::sticking(&light, &x, Linear::constant(76.8), Linear::default());
+    let expected = exact.state(h);
+    let equilibrium = static_equilibrium(&light, 76.8, 0.0);
+    assert!((expected - equilibrium).amax() > 1e-6, "still ringing");
+    assert_close(integrator.state(), &expected, 1e-9);
+}
