@@ -477,6 +477,8 @@ fn a_settled_stick_needs_its_margin_to_the_limit_to_exceed_its_energy_and_roundi
         integrator.step(&LoadRamp::constant(loads), 1e4, &mut |_| {})
     };
     let (mut integrator, loads) = at_rest(slip_line() + 1.0);
+    // the case under test: more pieces than a step may take
+    assert!(1e4 / integrator.max_piece() > MAX_PIECES_PER_STEP);
     assert!(long(&mut integrator, loads).is_ok());
     assert_eq!(integrator.contact(), Contact::Sticking);
     let equilibrium = physics::static_equilibrium(&AT, LOAD, 0.0);
@@ -512,6 +514,8 @@ fn a_long_step_that_could_switch_is_refused_before_it_starts() {
     // Slipping, or sticking near the limit, or with ramping loads: nothing proves the contact
     // holds, so the step is refused having done nothing (reached 0, motion unchanged).
     let (mut integrator, loads) = at_rest(slip_line() - 30.0);
+    // the case under test: more pieces than a step may take
+    assert!(1e4 / integrator.max_piece() > MAX_PIECES_PER_STEP);
     integrator.resolve_contact(&loads, &mut |_| {});
     let before = *integrator.motion();
     let e = integrator
