@@ -32,3 +32,5 @@ pub(crate) use screening::{Crossing, Curvature, EventFunction, Watch};
 mod tests;
 #[cfg(test)]
 mod tests_exact;
+#[cfg(test)]
+mod tests_screening;
