@@ -11,7 +11,7 @@ Dask workers, a 100 x 100 map end to end, and fmpy + Dask for the ratio.
    14 outputs per step, instantiation not timed). Rates are runs per second.
 2. scaling: --scaling-runs AT runs (a beta x tau grid) on a LocalCluster of 1, then 2, worker
    processes, alternated 3 times (best of each), timed from the first submit to the last result
-   (cluster start-up not included).
+   (cluster start-up not included), in the batches `brakegroan sweep` would send.
 3. map: `brakegroan sweep` of a --map x --map beta x tau grid on 2 local workers, the whole
    command (cluster start-up, Parquet, heatmap) timed.
 4. fmpy: the 4 x 4 grid of the tests through `--engine fmpy` and `--engine native`, 2 workers;
@@ -114,8 +114,8 @@ def scaling(args, fmu_path):
     # alternated, best of 3 each: the load of a shared machine moves from minute to minute
     ones, twos = [], []
     for _ in range(3):
-        ones.append(on_cluster(p, 1, args.batch))
-        twos.append(on_cluster(p, 2, args.batch))
+        ones.append(on_cluster(p, 1, batch_size(p.spec, n, 1)))
+        twos.append(on_cluster(p, 2, batch_size(p.spec, n, 2)))
     (one, busy_one), (two, busy_two) = min(ones), min(twos)
     print("## 2. One and two local workers\n")
     print("| workers | runs | seconds | runs / s | runs at once (sum of run times / seconds) |"
@@ -126,6 +126,27 @@ def scaling(args, fmu_path):
     print(f"| 2 | {n} | {two:.2f} | {n / two:.0f} | {busy_two / two:.2f} |"
           f" {busy_two / n * 1e3:.2f} |")
     print(f"\nspeed-up with two workers: {one / two:.2f}x\n")
+    alone, together = two_harnesses(args)
+    print(f"The machine's own ceiling, without Dask or Python: the harness's median run is "
+          f"{alone * 1e3:.3f} ms alone and {together * 1e3:.3f} ms with a second harness "
+          f"running at the same time (best of 3 alternations), so two processes do at most "
+          f"{2 * alone / together:.2f}x the work of one.\n")
+
+
+def two_harnesses(args) -> tuple:
+    """The harness's median run alone, and with a second harness process running at once."""
+    cmd = [str(args.harness), "--fmu", str(args.fmu), "--runs", "41", "--json"]
+
+    def median(out: str) -> float:
+        return json.loads(out.strip().splitlines()[-1])["median_s"]
+
+    alone, together = [], []
+    for _ in range(3):
+        alone.append(median(subprocess.run(cmd, capture_output=True, text=True,
+                                           check=True).stdout))
+        pair = [subprocess.Popen(cmd, stdout=subprocess.PIPE, text=True) for _ in range(2)]
+        together.append(max(median(p.communicate()[0]) for p in pair))
+    return min(alone), min(together)
 
 
 def command(args, spec: dict, out: pathlib.Path, *extra) -> float:
