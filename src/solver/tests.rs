@@ -603,3 +603,21 @@ fn a_backward_load_breaks_away_backward_where_the_ramped_force_crosses_its_slip_
     assert_eq!(switches[0].kind, SwitchKind::Breakaway(Direction::Backward));
     assert!((switches[0].offset - 5e-3).abs() < 1e-12, "{switches:?}");
 }
+
+#[test]
+fn solver_errors_say_what_failed_with_their_numbers() {
+    let text = |e: SolverError| e.to_string();
+    let chattering = text(SolverError::Chattering {
+        switches: 33,
+        at: 2.5e-3,
+    });
+    assert!(chattering.contains("chattering") && chattering.contains("33 switches"));
+    assert!(
+        chattering.contains("2.5e-3 s") && chattering.contains("at most 16 per internal piece")
+    );
+    let stiff = text(SolverError::TooStiff { pieces: 1.2e7 });
+    assert!(stiff.contains("1.2e7 internal pieces") && stiff.contains("at most 1e7"));
+    assert!(stiff.contains("smaller communication step"));
+    let overflow = text(SolverError::NonFinite { at: 1e-4 });
+    assert!(overflow.contains("non-finite after 1e-4 s"), "{overflow}");
+}

@@ -230,3 +230,88 @@ fn a_slip_velocity_dipping_just_short_of_zero_slips_on() {
         assert_close(integrator.state(), &exact.state(H), 1e-12);
     }
 }
+
+/// The same graze while the brake force ramps up slowly (0.01 N/s: the threshold rises by
+/// 7e-10 N.m over the microsecond): the piece's end values must be taken at the ramped force
+/// of the piece's end, and the stick still breaks at the graze's entry.
+#[test]
+fn a_graze_under_a_slowly_rising_force_breaks_at_its_entry() {
+    const RATE: f64 = 0.01;
+    let (x0, exact) = swinging_stick(1.0);
+    let torque = exact.sticking_torque(&AT);
+    let peak = exact.first_extremum(&torque, 0.0, H, true);
+    let (top, _, bend) = exact.value(&torque, peak);
+    let duration = DURATIONS[0];
+    let depth = -bend * (0.5 * duration).powi(2) / 2.0;
+    let limit = top - depth;
+    // the force whose threshold is `limit` at the peak
+    let force = force_for_threshold(limit) - RATE * peak;
+    let threshold = |t: f64| AT.rb * AT.mu_s * (1.0 + BREAKAWAY_TOLERANCE) * (force + RATE * t);
+    let above = |t: f64| exact.value(&torque, t).0 - threshold(t);
+    let entry = bisect(&above, peak - duration, peak);
+    let start = Loads {
+        normal_force: force,
+        drive_torque: 76.8,
+        slope_torque: 0.0,
+    };
+    let mut integrator = integrator_at(x0, Contact::Sticking, &start);
+    let ramp = LoadRamp {
+        start,
+        slope: Loads {
+            normal_force: RATE,
+            ..Loads::default()
+        },
+    };
+    let mut switches = Vec::new();
+    integrator
+        .step(&ramp, H, &mut |s| switches.push(s))
+        .unwrap();
+    let first = switches.first().expect("the graze breaks the stick");
+    assert_eq!(first.kind, SwitchKind::Breakaway(Direction::Forward));
+    assert!(
+        (first.offset - entry).abs() < 1e-3 * duration,
+        "{} vs {entry}",
+        first.offset
+    );
+}
+
+/// A shear torque rising through a threshold that rises too (1 N/s of force), the crossing
+/// inside a piece: seen from the piece's end, where the threshold is the ramped force's there.
+#[test]
+fn a_torque_rising_through_a_rising_threshold_breaks_where_they_meet() {
+    const RATE: f64 = 1.0;
+    let (x0, exact) = swinging_stick(1.0);
+    let torque = exact.sticking_torque(&AT);
+    let peak = exact.first_extremum(&torque, 0.0, H, true);
+    let (start_torque, top) = (exact.value(&torque, 0.0).0, exact.value(&torque, peak).0);
+    let force = force_for_threshold(0.5 * (start_torque + top));
+    let threshold = |t: f64| AT.rb * AT.mu_s * (1.0 + BREAKAWAY_TOLERANCE) * (force + RATE * t);
+    let above = |t: f64| exact.value(&torque, t).0 - threshold(t);
+    let meet = bisect(&above, 0.0, peak);
+    let start = Loads {
+        normal_force: force,
+        drive_torque: 76.8,
+        slope_torque: 0.0,
+    };
+    let mut integrator = integrator_at(x0, Contact::Sticking, &start);
+    let inside = place_in_piece(&integrator, meet);
+    assert!(inside > 0.1 && inside < 0.9, "inside a piece: {inside}");
+    let ramp = LoadRamp {
+        start,
+        slope: Loads {
+            normal_force: RATE,
+            ..Loads::default()
+        },
+    };
+    let mut switches = Vec::new();
+    integrator
+        .step(&ramp, H, &mut |s| switches.push(s))
+        .unwrap();
+    let first = switches.first().expect("the stick breaks");
+    assert_eq!(first.kind, SwitchKind::Breakaway(Direction::Forward));
+    assert!(
+        (first.offset - meet).abs() < 1e-9,
+        "{} vs {meet}",
+        first.offset
+    );
+}
