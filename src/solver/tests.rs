@@ -560,7 +560,9 @@ fn a_step_that_overflows_keeps_the_last_finite_motion_and_says_when() {
     };
     let mut integrator = Integrator::at_equilibrium(&AT, &Loads::default());
     integrator.resolve_contact(&loads, &mut |_| {});
-    let h = 1e6 * integrator.max_piece();
+    // the speeds overflow after about 11,300 pieces: a step of 20,000 holds the overflow (a
+    // longer one only takes longer where an equation is wrong and nothing overflows)
+    let h = 2e4 * integrator.max_piece();
     let e = integrator
         .step(&LoadRamp::constant(loads), h, &mut |_| {})
         .unwrap_err();
