@@ -386,3 +386,69 @@ fn every_category_name_is_declared_in_the_xml() {
     }
     assert!(md::LOG_CATEGORIES.iter().any(|(n, _)| *n == "logAll"));
 }
+
+fn sticking(i: &mut Instance) -> bool {
+    let mut v = [false];
+    assert_eq!(i.get_boolean(&[md::vr::STICKING], &mut v), Status::Ok);
+    v[0]
+}
+
+/// The contact output is the contact that holds for the current inputs: above the slip line
+/// the brake sticks; a force set below it (Eq. 8: 76.8 / (0.12 0.6) = 1066.7 N) breaks the
+/// stick at the next step's start, and the outputs show that slip at once, before any step.
+#[test]
+fn the_contact_output_is_the_contact_that_holds_for_the_inputs() {
+    let (mut i, _) = started(None);
+    assert!(sticking(&mut i));
+    assert_eq!(real(&mut i, SLIP), 0.0);
+    assert_eq!(i.set_real(&[FORCE], &[900.0]), Status::Ok);
+    assert!(!sticking(&mut i));
+    assert_eq!(i.set_real(&[FORCE], &[1100.0]), Status::Ok);
+    assert!(sticking(&mut i));
+    // stepped below the slip line, the pad slips forward
+    assert_eq!(i.set_real(&[FORCE], &[900.0]), Status::Ok);
+    assert_eq!(i.do_step(0.0, 1e-3), Status::Ok);
+    assert!(!sticking(&mut i));
+    assert!(real(&mut i, SLIP) > 0.0);
+}
+
+/// In initialization mode the outputs are the start state the current values give: the
+/// static equilibrium (the brake mount reacts the whole load, kb theta_b = 76.8 N.m); with a
+/// parameter outside physics there is none, and the outputs read zero until it is fixed.
+#[test]
+fn outputs_in_initialization_mode_are_the_start_state_or_zero() {
+    let (mut i, _) = instance();
+    assert_eq!(i.setup_experiment(0.0, None), Status::Ok);
+    assert_eq!(i.enter_initialization(), Status::Ok);
+    assert_eq!(i.set_real(&[FORCE], &[paper_force(0.0)]), Status::Ok);
+    let kb = Parameters::AUTOMATIC.kb;
+    assert!((kb * real(&mut i, md::vr::BRAKE_ANGLE) - 76.8).abs() < 1e-9);
+    assert!(sticking(&mut i));
+    assert_eq!(i.set_real(&[md::vr::KB], &[-1.0]), Status::Ok);
+    assert_eq!(real(&mut i, md::vr::BRAKE_ANGLE), 0.0);
+    assert!(!sticking(&mut i));
+    assert_eq!(i.set_real(&[md::vr::KB], &[kb]), Status::Ok);
+    assert!((kb * real(&mut i, md::vr::BRAKE_ANGLE) - 76.8).abs() < 1e-9);
+}
+
+/// A state restored into an instance that was running with other fixed parameters (a stiffer
+/// driveline) continues with the state's own: as the instance it was saved from does.
+#[test]
+fn a_restored_state_brings_its_own_dynamics() {
+    let (mut i, _) = started(None);
+    paper_steps(&mut i, 3000, 1e-4);
+    let saved = i.snapshot();
+    let first = paper_steps(&mut i, 2000, 1e-4);
+    let (mut stiffer, _) = instance();
+    assert_eq!(stiffer.setup_experiment(0.0, None), Status::Ok);
+    assert_eq!(stiffer.enter_initialization(), Status::Ok);
+    assert_eq!(
+        stiffer.set_real(&[md::vr::KD], &[2.0 * Parameters::AUTOMATIC.kd]),
+        Status::Ok
+    );
+    assert_eq!(stiffer.set_real(&[FORCE], &[paper_force(0.0)]), Status::Ok);
+    assert_eq!(stiffer.exit_initialization(), Status::Ok);
+    paper_steps(&mut stiffer, 10, 1e-4);
+    assert_eq!(stiffer.restore(&saved), Status::Ok);
+    assert_eq!(paper_steps(&mut stiffer, 2000, 1e-4), first);
+}
