@@ -69,7 +69,7 @@ done
 args+=(--exclude "**/tests.rs" --exclude "**/tests_*.rs" --exclude "**/tests_*/**")
 # The FMI layer is exercised through BrakeGroan's C ABI as much as by its own unit tests.
 if ((layer)); then
-    args+=(--package fmi-layer --package brakegroan --test-package brakegroan --test-package fmi-layer)
+    args+=(--package fmi-layer --package brakegroan --test-package brakegroan,fmi-layer)
 fi
 [[ -n "$regex" ]] && args+=(--re "$regex")
 [[ -n "$shard" ]] && args+=(--shard "$shard")
