@@ -11,7 +11,7 @@
 # Options:
 #   --layer        mutate the generic FMI layer (fmi-layer/: the version-independent instance,
 #                  FMU states, both ABIs) and BrakeGroan's side of its model trait (src/model.rs)
-#                  instead, tested with the unit tests and the C-ABI integration tests
+#                  instead, each tested with its own crate's unit tests
 #   --re REGEX     only mutants whose description matches (e.g. 'Curvature|lift_off')
 #   --shard K/N    the K-th of N slices of the mutants (K from 0), to spread a full run out
 #   --list         list the mutants and exit, building nothing
@@ -67,9 +67,10 @@ for f in "${files[@]}"; do
 done
 # The tests themselves are not mutated.
 args+=(--exclude "**/tests.rs" --exclude "**/tests_*.rs" --exclude "**/tests_*/**")
-# The FMI layer is exercised through BrakeGroan's C ABI as much as by its own unit tests.
+# cargo-mutants (27.1) builds and tests a mutant with its own package's tests only: a mutant
+# of fmi-layer/ runs the layer's unit tests, one of src/model.rs BrakeGroan's.
 if ((layer)); then
-    args+=(--package fmi-layer --package brakegroan --test-package brakegroan,fmi-layer)
+    args+=(--package fmi-layer --package brakegroan)
 fi
 [[ -n "$regex" ]] && args+=(--re "$regex")
 [[ -n "$shard" ]] && args+=(--shard "$shard")
@@ -80,14 +81,8 @@ if ((list)); then
     exec cargo mutants --list "${args[@]}"
 fi
 
-# Build and run the unit tests (-C reaches the build as well as the run), and for the layer
-# the integration tests that drive it through the C ABI.
+# Build and run the unit tests only (-C reaches the build as well as the run).
 args+=(--cargo-arg=--lib)
-if ((layer)); then
-    for t in abi_robustness abi_hostile abi_fmi3 abi_random; do
-        args+=(--cargo-arg=--test --cargo-arg="$t")
-    done
-fi
 test_args=()
 if ((pytest)); then
     # tests/fmu_suite.rs packages the mutated tree's FMU and runs pytest against it; it is
