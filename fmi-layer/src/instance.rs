@@ -928,6 +928,42 @@ mod tests {
         }
     }
 
+    /// FMI 2.0 section 4.2.2 (fmi2DoStep): a step starts at the FMU's current time, has a
+    /// positive finite size, and (section 4.2.1: a stop time was defined) does not pass the
+    /// stop time; one that ends on it, up to the rounding of the master's sum, is taken.
+    #[test]
+    fn steps_start_now_are_positive_and_end_by_the_stop_time() {
+        let messages = Messages::default();
+        let mut i: Instance<Integrator> =
+            Instance::new("fmi2", Box::new(Capture(messages.clone())), false);
+        assert_eq!(i.setup_experiment(0.0, Some(0.3)), Status::Ok);
+        assert_eq!(i.enter_initialization(), Status::Ok);
+        assert_eq!(i.set_real(&[0], &[2.0]), Status::Ok);
+        assert_eq!(i.exit_initialization(), Status::Ok);
+        for h in [0.0, -0.1, f64::NAN, f64::INFINITY] {
+            assert_eq!(i.do_step(0.0, h), Status::Error, "{h}");
+            assert!(last(&messages).contains("must be finite and > 0"), "{h}");
+        }
+        assert_eq!(i.do_step(0.05, 0.1), Status::Error);
+        assert!(last(&messages).contains("is not the FMU's current time 0"));
+        let mut t = 0.0;
+        for _ in 0..3 {
+            // the third step ends at 0.30000000000000004, on the stop time up to rounding
+            assert_eq!(i.do_step(t, 0.1), Status::Ok, "{t}");
+            t += 0.1;
+        }
+        assert_eq!(i.do_step(t, 0.1), Status::Error);
+        assert!(
+            last(&messages).contains("would pass stopTime 0.3"),
+            "{}",
+            last(&messages)
+        );
+        let mut y = [0.0];
+        assert_eq!(i.get_real(&[1], &mut y), Status::Ok);
+        assert!((y[0] - 2.0 * 0.3).abs() < 1e-15, "{}", y[0]);
+        assert_eq!(i.time(), t);
+    }
+
     #[test]
     fn a_model_without_an_output_array_is_read_through_real() {
         let (mut i, _) = started();
