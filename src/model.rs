@@ -158,10 +158,10 @@ impl BrakeGroanModel {
     }
 
     /// The loads over the next step: the inputs and their derivatives.
-    fn ramp(&self, input_slopes: &[f64]) -> LoadRamp {
+    fn ramp(&self, slopes: &Inputs) -> LoadRamp {
         LoadRamp {
             start: loads(&self.inputs),
-            slope: loads(&Inputs::from_slots(input_slopes)),
+            slope: loads(slopes),
         }
     }
 }
@@ -293,10 +293,7 @@ impl Model for BrakeGroanModel {
         events: &mut dyn EventSink,
     ) -> Result<(), StepError> {
         let slopes = Inputs::from_slots(input_slopes);
-        let ramp = LoadRamp {
-            start: loads(&self.inputs),
-            slope: loads(&slopes),
-        };
+        let ramp = self.ramp(&slopes);
         let Some(integrator) = self.integrator.as_mut() else {
             return Err(StepError::Fatal("stepping without an integrator".into()));
         };
@@ -343,7 +340,8 @@ impl Model for BrakeGroanModel {
         let Some(integrator) = &self.integrator else {
             return Err("no motion yet".into());
         };
-        let (first, second, torque_rate) = integrator.rates(&self.ramp(input_slopes), 0.0);
+        let (first, second, torque_rate) =
+            integrator.rates(&self.ramp(&Inputs::from_slots(input_slopes)), 0.0);
         for (&vr, value) in vrs.iter().zip(values.iter_mut()) {
             use md::vr::*;
             use physics::index as index_of;
