@@ -16,15 +16,37 @@ const DURATIONS: [f64; 2] = [1e-6, 5e-8];
 /// The normal force whose breakaway threshold is `limit`: the switching rule breaks a stick
 /// once the shear torque exceeds rb mu_s Fn (1 + BREAKAWAY_TOLERANCE) (docs/model.md).
 fn force_for_threshold(limit: f64) -> f64 {
-    limit / (AT.rb * AT.mu_s * (1.0 + BREAKAWAY_TOLERANCE))
+    limit / threshold_per_newton()
+}
+
+/// The breakaway threshold per newton of brake force.
+fn threshold_per_newton() -> f64 {
+    AT.rb * AT.mu_s * (1.0 + BREAKAWAY_TOLERANCE)
 }
 
 fn step(integrator: &mut Integrator, loads: &Loads) -> Vec<Switch> {
+    step_under(integrator, &LoadRamp::constant(*loads))
+}
+
+fn step_under(integrator: &mut Integrator, ramp: &LoadRamp) -> Vec<Switch> {
     let mut switches = Vec::new();
-    integrator
-        .step(&LoadRamp::constant(*loads), H, &mut |s| switches.push(s))
-        .unwrap();
+    integrator.step(ramp, H, &mut |s| switches.push(s)).unwrap();
     switches
+}
+
+/// AT's creep torque with the brake force `force` rising at `rate` N/s.
+fn rising_force(force: f64, rate: f64) -> LoadRamp {
+    LoadRamp {
+        start: Loads {
+            normal_force: force,
+            drive_torque: 76.8,
+            slope_torque: 0.0,
+        },
+        slope: Loads {
+            normal_force: rate,
+            ..Loads::default()
+        },
+    }
 }
 
 /// Where `t` falls within its internal piece of a step of `H` (0: at a piece start).
@@ -246,26 +268,12 @@ fn a_graze_under_a_slowly_rising_force_breaks_at_its_entry() {
     let limit = top - depth;
     // the force whose threshold is `limit` at the peak
     let force = force_for_threshold(limit) - RATE * peak;
-    let threshold = |t: f64| AT.rb * AT.mu_s * (1.0 + BREAKAWAY_TOLERANCE) * (force + RATE * t);
-    let above = |t: f64| exact.value(&torque, t).0 - threshold(t);
+    let ramp = rising_force(force, RATE);
+    // the expectation's own threshold, not the solver's LoadRamp::at
+    let above = |t: f64| exact.value(&torque, t).0 - threshold_per_newton() * (force + RATE * t);
     let entry = bisect(&above, peak - duration, peak);
-    let start = Loads {
-        normal_force: force,
-        drive_torque: 76.8,
-        slope_torque: 0.0,
-    };
-    let mut integrator = integrator_at(x0, Contact::Sticking, &start);
-    let ramp = LoadRamp {
-        start,
-        slope: Loads {
-            normal_force: RATE,
-            ..Loads::default()
-        },
-    };
-    let mut switches = Vec::new();
-    integrator
-        .step(&ramp, H, &mut |s| switches.push(s))
-        .unwrap();
+    let mut integrator = integrator_at(x0, Contact::Sticking, &ramp.start);
+    let switches = step_under(&mut integrator, &ramp);
     let first = switches.first().expect("the graze breaks the stick");
     assert_eq!(first.kind, SwitchKind::Breakaway(Direction::Forward));
     assert!(
@@ -285,28 +293,14 @@ fn a_torque_rising_through_a_rising_threshold_breaks_where_they_meet() {
     let peak = exact.first_extremum(&torque, 0.0, H, true);
     let (start_torque, top) = (exact.value(&torque, 0.0).0, exact.value(&torque, peak).0);
     let force = force_for_threshold(0.5 * (start_torque + top));
-    let threshold = |t: f64| AT.rb * AT.mu_s * (1.0 + BREAKAWAY_TOLERANCE) * (force + RATE * t);
-    let above = |t: f64| exact.value(&torque, t).0 - threshold(t);
+    let ramp = rising_force(force, RATE);
+    // the expectation's own threshold, not the solver's LoadRamp::at
+    let above = |t: f64| exact.value(&torque, t).0 - threshold_per_newton() * (force + RATE * t);
     let meet = bisect(&above, 0.0, peak);
-    let start = Loads {
-        normal_force: force,
-        drive_torque: 76.8,
-        slope_torque: 0.0,
-    };
-    let mut integrator = integrator_at(x0, Contact::Sticking, &start);
+    let mut integrator = integrator_at(x0, Contact::Sticking, &ramp.start);
     let inside = place_in_piece(&integrator, meet);
     assert!(inside > 0.1 && inside < 0.9, "inside a piece: {inside}");
-    let ramp = LoadRamp {
-        start,
-        slope: Loads {
-            normal_force: RATE,
-            ..Loads::default()
-        },
-    };
-    let mut switches = Vec::new();
-    integrator
-        .step(&ramp, H, &mut |s| switches.push(s))
-        .unwrap();
+    let switches = step_under(&mut integrator, &ramp);
     let first = switches.first().expect("the stick breaks");
     assert_eq!(first.kind, SwitchKind::Breakaway(Direction::Forward));
     assert!(
