@@ -38,10 +38,19 @@ from brakegroan.spec import Spec  # noqa: E402
 from brakegroan.sweep import batch_size, batches, dask_client, plan, run_batch  # noqa: E402
 
 
+def harness_command(path, fmu, runs: int) -> list:
+    return [str(path), "--fmu", str(fmu), "--runs", str(runs), "--json"]
+
+
+def harness_result(stdout: str) -> dict:
+    """The harness's --json summary: its last line."""
+    return json.loads(stdout.strip().splitlines()[-1])
+
+
 def harness(path, fmu) -> dict:
-    out = subprocess.run([str(path), "--fmu", str(fmu), "--runs", "21", "--json"],
-                         capture_output=True, text=True, check=True)
-    return json.loads(out.stdout.strip().splitlines()[-1])
+    out = subprocess.run(harness_command(path, fmu, 21), capture_output=True, text=True,
+                         check=True)
+    return harness_result(out.stdout)
 
 
 def per_worker(args, fmu_path):
@@ -135,10 +144,10 @@ def scaling(args, fmu_path):
 
 def two_harnesses(args) -> tuple:
     """The harness's median run alone, and with a second harness process running at once."""
-    cmd = [str(args.harness), "--fmu", str(args.fmu), "--runs", "41", "--json"]
+    cmd = harness_command(args.harness, args.fmu, 41)
 
     def median(out: str) -> float:
-        return json.loads(out.strip().splitlines()[-1])["median_s"]
+        return harness_result(out)["median_s"]
 
     alone, together = [], []
     for _ in range(3):
