@@ -855,9 +855,13 @@ mod tests {
     }
 
     fn started() -> (Instance<Integrator>, Messages) {
+        started_until(None)
+    }
+
+    fn started_until(stop: Option<f64>) -> (Instance<Integrator>, Messages) {
         let messages = Messages::default();
         let mut i = Instance::new("fmi2", Box::new(Capture(messages.clone())), false);
-        assert_eq!(i.setup_experiment(0.0, None), Status::Ok);
+        assert_eq!(i.setup_experiment(0.0, stop), Status::Ok);
         assert_eq!(i.enter_initialization(), Status::Ok);
         assert_eq!(i.set_real(&[0], &[2.0]), Status::Ok);
         assert_eq!(i.exit_initialization(), Status::Ok);
@@ -933,13 +937,7 @@ mod tests {
     /// stop time; one that ends on it, up to the rounding of the master's sum, is taken.
     #[test]
     fn steps_start_now_are_positive_and_end_by_the_stop_time() {
-        let messages = Messages::default();
-        let mut i: Instance<Integrator> =
-            Instance::new("fmi2", Box::new(Capture(messages.clone())), false);
-        assert_eq!(i.setup_experiment(0.0, Some(0.3)), Status::Ok);
-        assert_eq!(i.enter_initialization(), Status::Ok);
-        assert_eq!(i.set_real(&[0], &[2.0]), Status::Ok);
-        assert_eq!(i.exit_initialization(), Status::Ok);
+        let (mut i, messages) = started_until(Some(0.3));
         for h in [0.0, -0.1, f64::NAN, f64::INFINITY] {
             assert_eq!(i.do_step(0.0, h), Status::Error, "{h}");
             assert!(last(&messages).contains("must be finite and > 0"), "{h}");

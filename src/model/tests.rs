@@ -37,9 +37,17 @@ fn paper_force(t: f64) -> f64 {
 }
 
 fn started(stop: Option<f64>) -> (Instance, Messages) {
+    started_with(stop, &[])
+}
+
+/// Initialized for the AT paper scenario, with `values` (by value reference) set first.
+fn started_with(stop: Option<f64>, values: &[(u32, f64)]) -> (Instance, Messages) {
     let (mut i, m) = instance();
     assert_eq!(i.setup_experiment(0.0, stop), Status::Ok);
     assert_eq!(i.enter_initialization(), Status::Ok);
+    for &(vr, value) in values {
+        assert_eq!(i.set_real(&[vr], &[value]), Status::Ok);
+    }
     assert_eq!(i.set_real(&[FORCE], &[paper_force(0.0)]), Status::Ok);
     assert_eq!(i.exit_initialization(), Status::Ok);
     (i, m)
@@ -439,15 +447,7 @@ fn a_restored_state_brings_its_own_dynamics() {
     paper_steps(&mut i, 3000, 1e-4);
     let saved = i.snapshot();
     let first = paper_steps(&mut i, 2000, 1e-4);
-    let (mut stiffer, _) = instance();
-    assert_eq!(stiffer.setup_experiment(0.0, None), Status::Ok);
-    assert_eq!(stiffer.enter_initialization(), Status::Ok);
-    assert_eq!(
-        stiffer.set_real(&[md::vr::KD], &[2.0 * Parameters::AUTOMATIC.kd]),
-        Status::Ok
-    );
-    assert_eq!(stiffer.set_real(&[FORCE], &[paper_force(0.0)]), Status::Ok);
-    assert_eq!(stiffer.exit_initialization(), Status::Ok);
+    let (mut stiffer, _) = started_with(None, &[(md::vr::KD, 2.0 * Parameters::AUTOMATIC.kd)]);
     paper_steps(&mut stiffer, 10, 1e-4);
     assert_eq!(stiffer.restore(&saved), Status::Ok);
     assert_eq!(paper_steps(&mut stiffer, 2000, 1e-4), first);
