@@ -54,8 +54,7 @@ def metrics(outcome: dict, stop_time: float, steady_from: float, start_time: flo
     if m["error"]:
         m["class"] = "failed"
         return m
-    m.update(classify(bool(outcome["initially_sticking"]),
-                      [float(t) for t in outcome["switch_times"]],
-                      [bool(s) for s in outcome["switch_to_sticking"]],
-                      float(start_time), float(stop_time), float(steady_from)))
+    m.update(classify(bool(outcome["initially_sticking"]), outcome["switch_times"],
+                      outcome["switch_to_sticking"], float(start_time), float(stop_time),
+                      float(steady_from)))
     return m

@@ -121,7 +121,8 @@ pub fn orbit(intervals: &[f64]) -> Option<Orbit> {
     if size < 2 {
         return None;
     }
-    let tol = REPEAT_TOLERANCE * median(&mut intervals.to_vec());
+    let median_interval = median(&mut intervals.to_vec());
+    let tol = REPEAT_TOLERANCE * median_interval;
     let repeats =
         |n: usize| (0..size - n).map(move |i| (intervals[i + n] - intervals[i]).abs() <= tol);
     let fractions: Vec<f64> = (1..=MAX_STOPS_PER_PERIOD.min(size - 1))
@@ -147,7 +148,7 @@ pub fn orbit(intervals: &[f64]) -> Option<Orbit> {
             .collect();
         median(&mut sums)
     } else {
-        median(&mut intervals.to_vec())
+        median_interval
     };
     // Each window rotated to start at its (first) longest interval; the median per phase.
     let rotated: Vec<Vec<f64>> = starts
