@@ -84,6 +84,10 @@ def heatmap(rows: list, a: str, b: str, path: pathlib.Path, grid: bool, title: s
     ax.legend(handles=[Patch(color=COLORS[c], label=c) for c in present], loc="upper left",
               bbox_to_anchor=(1.01, 1.0), fontsize=8, title="class; contours: stick-slip Hz",
               title_fontsize=7)
+    return _save(fig, path)
+
+
+def _save(fig, path: pathlib.Path) -> pathlib.Path:
     path.parent.mkdir(parents=True, exist_ok=True)
     fig.savefig(path, dpi=100, bbox_inches="tight")
     plt.close(fig)
@@ -122,10 +126,7 @@ def strip(rows: list, a: str, path: pathlib.Path, title: str) -> pathlib.Path:
     bottom.set(xlabel=_label(a), ylabel="stick-slip frequency (Hz)")
     top.legend(handles=[Patch(color=COLORS[c], label=c) for c in present], loc="upper left",
                bbox_to_anchor=(1.01, 1.0), fontsize=8, title="class", title_fontsize=7)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=100, bbox_inches="tight")
-    plt.close(fig)
-    return path
+    return _save(fig, path)
 
 
 def heatmaps(rows: list, spec, out: pathlib.Path) -> list:
