@@ -268,7 +268,7 @@ impl Model for BrakeGroanModel {
         } else {
             // Inputs only: nothing to validate, and nothing can be refused half-way.
             for (&vr, &value) in vrs.iter().zip(values) {
-                if let Some(slot) = md::real_slot(&mut self.inputs, &mut self.parameters, vr) {
+                if let Some(slot) = md::input_slot(&mut self.inputs, vr) {
                     *slot = value;
                 }
             }

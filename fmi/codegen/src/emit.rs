@@ -168,6 +168,7 @@ pub fn module(d: &ModelDescription, xml_path: &str, parameters: &str) -> String 
     accessor(w, d, parameters, Kind::Integer, "get_integer");
     accessor(w, d, parameters, Kind::Boolean, "get_boolean");
     real_slot(w, d, parameters);
+    input_slot(w, d);
     out
 }
 
@@ -479,6 +480,25 @@ fn real_slot(w: &mut String, d: &ModelDescription, parameters: &str) {
         line!(
             w,
             "        {} => Some(&mut {holder}.{}),",
+            v.value_reference,
+            field(&v.name)
+        );
+    }
+    line!(w, "        _ => None,\n    }}\n}}");
+}
+
+/// The storage of a Real input alone: setting inputs every step matches a few arms, not every
+/// settable Real (a match over all of them makes the compiler prepare every parameter's address
+/// on each call).
+fn input_slot(w: &mut String, d: &ModelDescription) {
+    line!(
+        w,
+        "/// The storage of a Real input.\npub fn input_slot(inputs: &mut Inputs, vr: u32) -> Option<&mut f64> {{\n    match vr {{"
+    );
+    for v in by(d, Causality::Input).filter(|v| v.kind == Kind::Real) {
+        line!(
+            w,
+            "        {} => Some(&mut inputs.{}),",
             v.value_reference,
             field(&v.name)
         );
