@@ -6,43 +6,8 @@
 use crate::description::{Causality, ModelDescription, Variability, VariableKind};
 use crate::log::{Category, CategoryRefusal, LogFilter, Logger, Silent, Status};
 use crate::model::{EventSink, Flow, Model, SetReals, StepError};
+use crate::phase::Phase;
 use crate::state::FmuState;
-
-/// Where the instance is in its life cycle (FMI 2.0 section 4.2.4; FMI 3.0 has these and
-/// more). A bit each, so that an ABI module's allowed-phase masks are unions.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-#[repr(u16)]
-pub enum Phase {
-    Instantiated = 1 << 0,
-    InitializationMode = 1 << 1,
-    StepComplete = 1 << 2,
-    StepInProgress = 1 << 3,
-    StepFailed = 1 << 4,
-    StepCanceled = 1 << 5,
-    Terminated = 1 << 6,
-    Error = 1 << 7,
-    Fatal = 1 << 8,
-}
-
-impl Phase {
-    /// Every phase, in bit order.
-    pub const ALL: [Phase; 9] = [
-        Phase::Instantiated,
-        Phase::InitializationMode,
-        Phase::StepComplete,
-        Phase::StepInProgress,
-        Phase::StepFailed,
-        Phase::StepCanceled,
-        Phase::Terminated,
-        Phase::Error,
-        Phase::Fatal,
-    ];
-
-    /// Whether initialization is over (the model's motion exists).
-    pub fn started(self) -> bool {
-        !matches!(self, Phase::Instantiated | Phase::InitializationMode)
-    }
-}
 
 /// Communication points agree when they differ by less than this fraction of the step (plus a
 /// few ulps).
@@ -835,7 +800,7 @@ mod tests {
     //! The layer with a minimal model that declares no optional capability: y' = u.
     use super::*;
     use crate::description::{Capabilities, DefaultExperiment, VariableInfo};
-    use crate::state::Reader;
+    use crate::payload::Reader;
 
     const fn variable(
         name: &'static str,

@@ -5,7 +5,9 @@
 //! - [`description`]: the model's modelDescription.xml as `fmi-codegen` generates it;
 //! - [`instance`]: the FMI-version-independent instance: phases, clock and time rules, input
 //!   derivatives, argument checks of values, logging, FMU states;
-//! - [`state`]: the FMU-state envelope and its byte format around the model's payload;
+//! - [`phase`]: the instance's life-cycle phases;
+//! - [`state`]: the FMU-state envelope and its byte format around the model's payload, which
+//!   the model reads with [`payload::Reader`];
 //! - `guard`: the one guard around every call of both ABIs (instance pointer, magic and model
 //!   identity, re-entrancy with a deferred free, `catch_unwind` and the quiet panic hook);
 //! - [`fmi2`]: the FMI 2.0 C ABI and its call-sequence table (with `fmi3`, `guard` and the
@@ -31,13 +33,17 @@ mod guard;
 pub mod instance;
 pub mod log;
 pub mod model;
+pub mod payload;
+pub mod phase;
 pub mod state;
 
 pub use description::{
     Capabilities, Causality, DefaultExperiment, ModelDescription, Variability, VariableInfo,
     VariableKind,
 };
-pub use instance::{Instance, Phase};
+pub use instance::Instance;
 pub use log::{Category, CategoryRefusal, LogFilter, Logger, Silent, Status};
 pub use model::{EventSink, Flow, Model, SetReals, StepError, all_finite};
-pub use state::{FmuState, Reader, SnapshotError};
+pub use payload::Reader;
+pub use phase::Phase;
+pub use state::{FmuState, SnapshotError};

@@ -4,7 +4,7 @@
 //! the FMI function named; the XML's capability flags decide what is advertised.
 
 use crate::description::ModelDescription;
-use crate::state::Reader;
+use crate::payload::Reader;
 
 /// Whether every value is finite: one test for the whole slice, without a branch per value.
 #[inline]

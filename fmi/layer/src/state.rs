@@ -18,8 +18,9 @@
 //! ```
 //! Never a memory image: pointers and padding never leave the process.
 
-use crate::instance::Phase;
 use crate::model::Model;
+use crate::payload::Reader;
+use crate::phase::Phase;
 
 /// 2: the clock holds the steps' floating-point sum (version 1 did not).
 const VERSION: u16 = 2;
@@ -155,7 +156,7 @@ impl<P> FmuState<P> {
             return Err(SnapshotError::BadChecksum);
         }
         let description = M::description();
-        let mut r = Reader(&body[HEADER..]);
+        let mut r = Reader::new(&body[HEADER..]);
         let guid_len = r.u16()? as usize;
         let guid = String::from_utf8_lossy(r.take(guid_len)?).into_owned();
         if guid != description.guid {
@@ -167,7 +168,7 @@ impl<P> FmuState<P> {
         let stop = r.f64()?;
         let clock = (r.f64()?, r.f64()?, r.u64()?, r.f64()?);
         let count = r.u16()? as usize;
-        let mut reals = Vec::with_capacity(count.min(r.0.len() / 20));
+        let mut reals = Vec::with_capacity(count.min(r.remaining() / 20));
         for _ in 0..count {
             reals.push((r.u32()?, r.f64()?, r.f64()?));
         }
@@ -189,7 +190,7 @@ impl<P> FmuState<P> {
             _ => true,
         };
         let payload = M::read_payload(&mut r, started).map_err(SnapshotError::Malformed)?;
-        if !r.0.is_empty() {
+        if r.remaining() != 0 {
             return Err(SnapshotError::Malformed("trailing bytes"));
         }
         let finite = [start_time, stop, clock.0, clock.1, clock.3]
@@ -211,52 +212,6 @@ impl<P> FmuState<P> {
             reals,
             payload,
         })
-    }
-}
-
-/// Little-endian fields out of a byte slice, for [`Model::read_payload`].
-pub struct Reader<'a>(&'a [u8]);
-
-impl<'a> Reader<'a> {
-    pub fn new(bytes: &'a [u8]) -> Self {
-        Reader(bytes)
-    }
-    /// The bytes not read yet.
-    pub fn remaining(&self) -> usize {
-        self.0.len()
-    }
-    pub fn take(&mut self, n: usize) -> Result<&'a [u8], &'static str> {
-        if self.0.len() < n {
-            return Err("payload ends early");
-        }
-        let (head, tail) = self.0.split_at(n);
-        self.0 = tail;
-        Ok(head)
-    }
-    fn array<const N: usize>(&mut self) -> Result<[u8; N], &'static str> {
-        Ok(self.take(N)?.try_into().expect("N bytes"))
-    }
-    pub fn u8(&mut self) -> Result<u8, &'static str> {
-        Ok(self.take(1)?[0])
-    }
-    pub fn flag(&mut self) -> Result<bool, &'static str> {
-        match self.u8()? {
-            0 => Ok(false),
-            1 => Ok(true),
-            _ => Err("flag is neither 0 nor 1"),
-        }
-    }
-    pub fn u16(&mut self) -> Result<u16, &'static str> {
-        Ok(u16::from_le_bytes(self.array()?))
-    }
-    pub fn u32(&mut self) -> Result<u32, &'static str> {
-        Ok(u32::from_le_bytes(self.array()?))
-    }
-    pub fn u64(&mut self) -> Result<u64, &'static str> {
-        Ok(u64::from_le_bytes(self.array()?))
-    }
-    pub fn f64(&mut self) -> Result<f64, &'static str> {
-        Ok(f64::from_le_bytes(self.array()?))
     }
 }
 

@@ -2,9 +2,10 @@
 //! (FMI 2.0 section 4.2.4, Co-Simulation state machine). The phases are the shared core's; the
 //! table is this version's.
 
-use crate::instance::{Instance, Phase};
+use crate::instance::Instance;
 use crate::log::Status;
 use crate::model::Model;
+use crate::phase::Phase;
 use Phase::*;
 
 const fn mask(phases: &[Phase]) -> u16 {

@@ -2,7 +2,7 @@
 //! sections 2.3 and 4.2) and one allowed-states mask per call, checked in one place. The
 //! shared core's [`Phase`] and the instance's event-mode flag give the state.
 
-use crate::instance::Phase;
+use crate::phase::Phase;
 use State::*;
 
 /// A state of the FMI 3.0 Co-Simulation state machine that this FMU can be in (it has no
