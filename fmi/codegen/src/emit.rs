@@ -452,16 +452,30 @@ fn accessor(w: &mut String, d: &ModelDescription, parameters: &str, kind: Kind, 
     let ty = rust_type(kind);
     line!(
         w,
-        "/// The current value of a {ty} variable.\npub fn {name}(inputs: &Inputs, parameters: &{parameters}, outputs: &Outputs, vr: u32) -> Option<{ty}> {{\n    let _ = (inputs, parameters, outputs);\n    match vr {{"
+        "/// The current value of a {ty} variable.\npub fn {name}(inputs: &Inputs, parameters: &{parameters}, outputs: &Outputs, vr: u32) -> Option<{ty}> {{\n    let _ = (inputs, parameters, outputs);"
     );
-    for v in d.model_variables.iter().filter(|v| v.kind == kind) {
-        let holder = holder(v).unwrap_or("outputs");
-        line!(
-            w,
-            "        {} => Some({holder}.{}),",
-            v.value_reference,
-            field(&v.name)
-        );
+    let arms = d
+        .model_variables
+        .iter()
+        .filter(|v| v.kind == kind)
+        .map(|v| {
+            let holder = holder(v).unwrap_or("outputs");
+            format!("{} => Some({holder}.{})", v.value_reference, field(&v.name))
+        });
+    by_value_reference(w, arms);
+}
+
+/// The body of a function of `vr`: a match over `arms`, anything else `None` (without a match
+/// when there is no arm).
+fn by_value_reference(w: &mut String, arms: impl Iterator<Item = String>) {
+    let arms: Vec<String> = arms.collect();
+    if arms.is_empty() {
+        line!(w, "    let _ = vr;\n    None\n}}");
+        return;
+    }
+    line!(w, "    match vr {{");
+    for arm in arms {
+        line!(w, "        {arm},");
     }
     line!(w, "        _ => None,\n    }}\n}}");
 }
@@ -469,22 +483,21 @@ fn accessor(w: &mut String, d: &ModelDescription, parameters: &str, kind: Kind, 
 fn real_slot(w: &mut String, d: &ModelDescription, parameters: &str) {
     line!(
         w,
-        "/// The storage of a settable Real (input or parameter).\npub fn real_slot<'a>(inputs: &'a mut Inputs, parameters: &'a mut {parameters}, vr: u32) -> Option<&'a mut f64> {{\n    match vr {{"
+        "/// The storage of a settable Real (input or parameter).\npub fn real_slot<'a>(inputs: &'a mut Inputs, parameters: &'a mut {parameters}, vr: u32) -> Option<&'a mut f64> {{"
     );
-    let settable = d
+    let arms = d
         .model_variables
         .iter()
-        .filter(|v| v.kind == Kind::Real && v.causality != Causality::Output);
-    for v in settable {
-        let Some(holder) = holder(v) else { continue };
-        line!(
-            w,
-            "        {} => Some(&mut {holder}.{}),",
-            v.value_reference,
-            field(&v.name)
-        );
-    }
-    line!(w, "        _ => None,\n    }}\n}}");
+        .filter(|v| v.kind == Kind::Real && v.causality != Causality::Output)
+        .filter_map(|v| {
+            let holder = holder(v)?;
+            Some(format!(
+                "{} => Some(&mut {holder}.{})",
+                v.value_reference,
+                field(&v.name)
+            ))
+        });
+    by_value_reference(w, arms);
 }
 
 /// The storage of a Real input alone: setting inputs every step matches a few arms, not every
@@ -493,17 +506,18 @@ fn real_slot(w: &mut String, d: &ModelDescription, parameters: &str) {
 fn input_slot(w: &mut String, d: &ModelDescription) {
     line!(
         w,
-        "/// The storage of a Real input.\npub fn input_slot(inputs: &mut Inputs, vr: u32) -> Option<&mut f64> {{\n    match vr {{"
+        "/// The storage of a Real input.\npub fn input_slot(inputs: &mut Inputs, vr: u32) -> Option<&mut f64> {{"
     );
-    for v in by(d, Causality::Input).filter(|v| v.kind == Kind::Real) {
-        line!(
-            w,
-            "        {} => Some(&mut inputs.{}),",
-            v.value_reference,
-            field(&v.name)
-        );
-    }
-    line!(w, "        _ => None,\n    }}\n}}");
+    let arms = by(d, Causality::Input)
+        .filter(|v| v.kind == Kind::Real)
+        .map(|v| {
+            format!(
+                "{} => Some(&mut inputs.{})",
+                v.value_reference,
+                field(&v.name)
+            )
+        });
+    by_value_reference(w, arms);
 }
 
 /// A plain parameter struct, for models without their own type.
