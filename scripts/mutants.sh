@@ -11,11 +11,13 @@
 # Options:
 #   --layer        mutate the generic FMI layer (fmi/layer/: the version-independent instance,
 #                  FMU states, both ABIs) and BrakeGroan's side of its model trait (src/model.rs)
-#                  instead, each tested with its own crate's unit tests
+#                  instead, tested with the unit tests and fmi/layer-tests' C-ABI tests
 #   --re REGEX     only mutants whose description matches (e.g. 'Curvature|lift_off')
 #   --shard K/N    the K-th of N slices of the mutants (K from 0), to spread a full run out
 #   --list         list the mutants and exit, building nothing
 #   --iterate      test again only what the last run in --out did not catch (after new tests)
+#   --in-diff FILE only mutants on lines a diff adds (`git diff OLD -- src/physics src/solver
+#                  > FILE`): the pass over what a change touched
 #   --pytest       test each mutant with the FMU-level pytest suite too (packages the mutated
 #                  FMU in release and runs tests/python: minutes per mutant)
 #   --jobs N       mutants built and tested at once (default 1: the build is the bottleneck)
@@ -31,19 +33,20 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 
 invocation="$*"
-regex="" shard="" layer=0 list=0 iterate=0 pytest=0 jobs=1 timeout="" out="." files=()
+regex="" diff="" shard="" layer=0 list=0 iterate=0 pytest=0 jobs=1 timeout="" out="." files=()
 while (($#)); do
     case "$1" in
         --layer) layer=1; shift ;;
         --re) regex="$2"; shift 2 ;;
         --timeout) timeout="$2"; shift 2 ;;
+        --in-diff) diff="$2"; shift 2 ;;
         --shard) shard="$2"; shift 2 ;;
         --list) list=1; shift ;;
         --iterate) iterate=1; shift ;;
         --pytest) pytest=1; shift ;;
         --jobs) jobs="$2"; shift 2 ;;
         --out) out="$2"; shift 2 ;;
-        -h|--help) sed -n '2,32p' "$0"; exit 0 ;;
+        -h|--help) sed -n '2,30p' "$0"; exit 0 ;;
         -*) echo "mutants.sh: unknown option $1" >&2; exit 2 ;;
         *) files+=("$1"); shift ;;
     esac
@@ -67,13 +70,16 @@ for f in "${files[@]}"; do
 done
 # The tests themselves are not mutated.
 args+=(--exclude "**/tests.rs" --exclude "**/tests_*.rs" --exclude "**/tests_*/**")
-# cargo-mutants (27.1) builds and tests a mutant with its own package's tests only: a mutant
-# of fmi/layer/ runs the layer's unit tests, one of src/model.rs BrakeGroan's.
+# cargo-mutants (27.1) tests a mutant with its own package's tests unless told otherwise: a
+# mutant of fmi/layer/ runs the layer's unit tests and the C-ABI tests of fmi/layer-tests (a
+# minimal model on the layer), one of src/model.rs BrakeGroan's unit tests too.
 if ((layer)); then
     args+=(--package fmi-layer --package brakegroan)
+    args+=(--test-package fmi-layer --test-package fmi-layer-tests --test-package brakegroan)
 fi
 [[ -n "$regex" ]] && args+=(--re "$regex")
 [[ -n "$shard" ]] && args+=(--shard "$shard")
+[[ -n "$diff" ]] && args+=(--in-diff "$diff")
 [[ -n "$timeout" ]] && args+=(--minimum-test-timeout "$timeout")
 ((iterate)) && args+=(--iterate)
 
@@ -81,8 +87,10 @@ if ((list)); then
     exec cargo mutants --list "${args[@]}"
 fi
 
-# Build and run the unit tests only (-C reaches the build as well as the run).
+# Build and run the unit tests only (-C reaches the build as well as the run), and for the
+# layer the C-ABI tests of its minimal model.
 args+=(--cargo-arg=--lib)
+((layer)) && args+=(--cargo-arg=--test=capabilities)
 test_args=()
 if ((pytest)); then
     # tests/fmu_suite.rs packages the mutated tree's FMU and runs pytest against it; it is

@@ -24,6 +24,33 @@ pub(crate) trait Abi: Send + 'static {
     const MAGIC: u64;
     /// The prefix of the ABI's function names ("fmi2").
     const PREFIX: &'static str;
+    /// The capability flags `canGetAndSetFMUstate` and `canSerializeFMUstate` as the ABI's
+    /// standard spells them (FMI 3.0 writes `FMUState`).
+    const FMU_STATE_FLAGS: [&'static str; 2];
+}
+
+/// The optional capability of the modelDescription a call needs: the same flags in both FMI
+/// versions, checked here for both, so that a model lacking one is refused by default.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Needs {
+    Nothing,
+    /// Getting, setting and freeing FMU states.
+    FmuState,
+    /// Serializing FMU states, which needs the states themselves too.
+    SerializedFmuState,
+}
+
+/// The flag `needs` names when the model does not declare it: the get-and-set flag first,
+/// since a serialized state is a state.
+fn missing_capability<M: Model, X: Abi>(needs: Needs) -> Option<&'static str> {
+    let capabilities = &M::description().capabilities;
+    let [get_and_set, serialize] = X::FMU_STATE_FLAGS;
+    match needs {
+        Needs::Nothing => None,
+        _ if !capabilities.can_get_and_set_fmu_state => Some(get_and_set),
+        Needs::SerializedFmuState if !capabilities.can_serialize_fmu_state => Some(serialize),
+        Needs::FmuState | Needs::SerializedFmuState => None,
+    }
 }
 
 /// The first fields of every component, in a fixed layout that does not depend on the model:
@@ -181,13 +208,15 @@ pub(crate) fn allocate<M: Model, X: Abi>(
 }
 
 /// Runs `body` on the parts behind `c`: refuses NULL, unknown and foreign pointers, refuses a
-/// re-entrant call, lets `check` (the ABI's call-sequence and capability rules) refuse, and
-/// turns a panic into a fatal status with a message instead of unwinding into the host. A free
-/// requested during the call happens when it returns.
+/// re-entrant call, lets `check` (the ABI's call-sequence rules) refuse, refuses a call that
+/// `needs` a capability the modelDescription does not declare, and turns a panic into a fatal
+/// status with a message instead of unwinding into the host. A free requested during the call
+/// happens when it returns.
 #[inline]
 pub(crate) unsafe fn call<M: Model, X: Abi>(
     c: *mut c_void,
     name: &str,
+    needs: Needs,
     check: impl FnOnce(&Parts<M, X>) -> Result<(), Status>,
     body: impl FnOnce(&mut Parts<M, X>) -> Status,
 ) -> Status {
@@ -203,9 +232,16 @@ pub(crate) unsafe fn call<M: Model, X: Abi>(
     }
     header.entry.store(stack_address(), Relaxed);
     let parts = unsafe { &mut (*component).parts };
-    let status = catch_unwind(AssertUnwindSafe(|| match check(parts) {
-        Ok(()) => body(parts),
-        Err(status) => status,
+    let status = catch_unwind(AssertUnwindSafe(|| {
+        if let Err(status) = check(parts) {
+            return status;
+        }
+        match missing_capability::<M, X>(needs) {
+            Some(flag) => parts
+                .instance
+                .refuse(name, &format!("{flag} is false in the modelDescription")),
+            None => body(parts),
+        }
     }))
     .unwrap_or_else(|payload| {
         parts.instance.fail(

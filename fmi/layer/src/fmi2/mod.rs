@@ -12,7 +12,7 @@ pub use calls::{Call, CallSequence};
 
 use crate::abi::{self, States, input_slice, output_slice, text};
 use crate::description::ModelDescription;
-use crate::guard;
+use crate::guard::{self, Needs};
 use crate::instance::{FunctionNames, Instance};
 use crate::log::{Category, Logger, Silent, Status};
 use crate::model::Model;
@@ -80,6 +80,7 @@ pub(crate) struct Fmi2;
 impl guard::Abi for Fmi2 {
     const MAGIC: u64 = 0x4252_414b_4547_524e;
     const PREFIX: &'static str = "fmi2";
+    const FMU_STATE_FLAGS: [&'static str; 2] = ["canGetAndSetFMUstate", "canSerializeFMUstate"];
 }
 
 /// Runs `body` on the instance behind `c` once the call sequence allows `call` (through the
@@ -106,38 +107,23 @@ unsafe fn with_states<M: Model>(
         guard::call::<M, Fmi2>(
             c,
             name,
-            |parts| {
-                parts.instance.check(call, name)?;
-                match missing_capability::<M>(call) {
-                    Some(flag) => Err(parts
-                        .instance
-                        .refuse(name, &format!("{flag} is false in the modelDescription"))),
-                    None => Ok(()),
-                }
-            },
+            needs(call),
+            |parts| parts.instance.check(call, name),
             |parts| body(&mut parts.instance, &mut parts.states),
         )
     };
     status_code(status)
 }
 
-/// The capability flag of the XML that `call` needs and the model does not declare.
+/// The optional capability `call` needs.
 #[inline]
-fn missing_capability<M: Model>(call: Call) -> Option<&'static str> {
-    let capabilities = &M::description().capabilities;
+fn needs(call: Call) -> Needs {
     match call {
-        Call::GetFmuState | Call::SetFmuState | Call::FreeFmuState
-            if !capabilities.can_get_and_set_fmu_state =>
-        {
-            Some("canGetAndSetFMUstate")
+        Call::GetFmuState | Call::SetFmuState | Call::FreeFmuState => Needs::FmuState,
+        Call::SerializedFmuStateSize | Call::SerializeFmuState | Call::DeserializeFmuState => {
+            Needs::SerializedFmuState
         }
-        Call::SerializedFmuStateSize | Call::SerializeFmuState | Call::DeserializeFmuState
-            if !(capabilities.can_get_and_set_fmu_state
-                && capabilities.can_serialize_fmu_state) =>
-        {
-            Some("canSerializeFMUstate")
-        }
-        _ => None,
+        _ => Needs::Nothing,
     }
 }
 

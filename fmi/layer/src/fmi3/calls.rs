@@ -77,6 +77,8 @@ pub enum Call {
     Get,
     Set,
     FmuState,
+    /// The FMU-state functions that serialize.
+    SerializedFmuState,
     GetOutputDerivatives,
     DoStep,
     /// A function of a capability the FMU does not have: refused with the reason.
@@ -91,6 +93,7 @@ impl Call {
             | Call::FreeInstance
             | Call::Reset
             | Call::FmuState
+            | Call::SerializedFmuState
             | Call::Unsupported => ALIVE,
             Call::EnterInitializationMode => Instantiated as u16,
             Call::ExitInitializationMode => InitializationMode as u16,

@@ -17,7 +17,7 @@ pub mod step;
 pub use calls::{Call, State};
 
 use crate::abi::{self, input_slice, output_slice, text, try_status};
-use crate::guard;
+use crate::guard::{self, Needs};
 use crate::instance::{FunctionNames, Instance};
 use crate::log::{Category, Logger, Silent, Status};
 use crate::model::Model;
@@ -94,6 +94,7 @@ unsafe impl Send for Fmi3 {}
 impl guard::Abi for Fmi3 {
     const MAGIC: u64 = 0x4247_464d_4933_4353;
     const PREFIX: &'static str = "fmi3";
+    const FMU_STATE_FLAGS: [&'static str; 2] = ["canGetAndSetFMUState", "canSerializeFMUState"];
 }
 
 type Component<M> = guard::Parts<M, Fmi3>;
@@ -114,6 +115,7 @@ unsafe fn with_component<M: Model>(
         guard::call::<M, Fmi3>(
             c,
             name,
+            needs(call),
             |component| {
                 let state = state_of(component);
                 let instance = &component.instance;
@@ -123,8 +125,6 @@ unsafe fn with_component<M: Model>(
                     } else {
                         instance.refuse(name, &format!("not allowed in {state:?}"))
                     })
-                } else if let Some(flag) = missing_capability::<M>(call, name) {
-                    Err(instance.refuse(name, &format!("{flag} is false in the modelDescription")))
                 } else {
                     Ok(())
                 }
@@ -135,15 +135,12 @@ unsafe fn with_component<M: Model>(
     status as Fmi3Status
 }
 
-/// The capability flag of the XML that `call` needs and the model does not declare.
-fn missing_capability<M: Model>(call: Call, name: &str) -> Option<&'static str> {
-    let capabilities = &M::description().capabilities;
+/// The optional capability `call` needs.
+fn needs(call: Call) -> Needs {
     match call {
-        Call::FmuState if !capabilities.can_get_and_set_fmu_state => Some("canGetAndSetFMUState"),
-        Call::FmuState if !capabilities.can_serialize_fmu_state && name.contains("Serializ") => {
-            Some("canSerializeFMUState")
-        }
-        _ => None,
+        Call::FmuState => Needs::FmuState,
+        Call::SerializedFmuState => Needs::SerializedFmuState,
+        _ => Needs::Nothing,
     }
 }
 
@@ -725,7 +722,7 @@ pub unsafe fn fmi3SerializedFMUStateSize<M: Model>(
 ) -> Fmi3Status {
     const NAME: &str = "SerializedFMUStateSize";
     unsafe {
-        with_component::<M>(c, Call::FmuState, NAME, |component| {
+        with_component::<M>(c, Call::SerializedFmuState, NAME, |component| {
             abi::serialized_size(&component.instance, &component.states, NAME, state, size)
         })
     }
@@ -739,7 +736,7 @@ pub unsafe fn fmi3SerializeFMUState<M: Model>(
 ) -> Fmi3Status {
     const NAME: &str = "SerializeFMUState";
     unsafe {
-        with_component::<M>(c, Call::FmuState, NAME, |component| {
+        with_component::<M>(c, Call::SerializedFmuState, NAME, |component| {
             abi::serialize_state(
                 &component.instance,
                 &component.states,
@@ -760,7 +757,7 @@ pub unsafe fn fmi3DeserializeFMUState<M: Model>(
 ) -> Fmi3Status {
     const NAME: &str = "DeserializeFMUState";
     unsafe {
-        with_component::<M>(c, Call::FmuState, NAME, |component| {
+        with_component::<M>(c, Call::SerializedFmuState, NAME, |component| {
             abi::deserialize_state(
                 &component.instance,
                 &mut component.states,
