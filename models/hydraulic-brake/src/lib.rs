@@ -12,6 +12,7 @@
 #![forbid(unsafe_code)]
 
 mod brake;
+pub mod dopri5;
 mod error;
 pub mod model;
 pub mod model_description;
