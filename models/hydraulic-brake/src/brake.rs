@@ -1,28 +1,34 @@
 //! One wheel's brake hydraulics as a steppable system: what an FMI 2.0 Co-Simulation slave needs.
 
+use crate::dopri5::{self, Failure, Tolerances};
 use crate::physics::Hydraulics;
 use crate::{Error, Parameters};
-use ode_solvers::{Dopri5, OutputType, System, Vector1};
 
 /// Largest pedal force accepted (N): several times what a driver can push, so a larger value is
 /// a unit or wiring mistake, and it bounds every pressure the model can reach.
 pub const MAX_PEDAL_FORCE: f64 = 5000.0;
-/// Relative tolerance of the Dopri5 error control.
+/// Relative tolerance of the Dormand-Prince error control ([`crate::dopri5`]).
 pub const RELATIVE_TOLERANCE: f64 = 1e-10;
-/// Absolute tolerance of the Dopri5 error control on the fluid volume (m^3): 1e-10 of the
-/// volume at contact with the default parameters.
+/// Absolute tolerance of the Dormand-Prince error control on the fluid volume (m^3): 1e-10 of
+/// the volume at contact with the default parameters.
 pub const ABSOLUTE_TOLERANCE: f64 = 3e-17;
-/// Longest interval one Dopri5 run covers (s): bounds the memory its step record takes.
+const TOLERANCES: Tolerances = Tolerances {
+    relative: RELATIVE_TOLERANCE,
+    absolute: ABSOLUTE_TOLERANCE,
+};
+/// Longest interval one solver run covers (s): a held pedal's volume is checked for having
+/// settled between runs at least this often.
 const MAX_SOLVE_SPAN: f64 = 0.05;
 /// Longest communication step accepted (s).
 pub const MAX_STEP_SIZE: f64 = 3600.0;
-/// Most Dopri5 steps (accepted and rejected) one call of [`HydraulicBrake::step`] may take: the
-/// bound on its work, whatever the parameters and the step. Valid parameters can make the line
-/// so fast (a wide, short line) that the explicit method needs millions of steps per second of
-/// a ramp; such a step is refused with the state unchanged, and a shorter one goes through.
+/// Most Dormand-Prince steps (accepted and rejected) one call of [`HydraulicBrake::step`] may
+/// take: the bound on its work, whatever the parameters and the step. Valid parameters can make
+/// the line so fast (a wide, short line) that the explicit method needs millions of steps per
+/// second of a ramp; such a step is refused with the state unchanged, and a shorter one goes
+/// through.
 pub const MAX_SOLVER_STEPS: u32 = 1_000_000;
-/// Spans shorter than this (s) take one classical Runge-Kutta step instead of a Dopri5 run,
-/// whose step-size control cannot resolve them (a step of 5e-324 s underflows it).
+/// Spans shorter than this (s) take one classical Runge-Kutta step instead of a Dormand-Prince
+/// run, whose step-size control cannot resolve them (a step of 5e-324 s underflows it).
 const MIN_SOLVE_SPAN: f64 = 1e-12;
 /// Number of f64 values in the state vector: fluid volume (m^3), pedal force (N).
 pub const STATE_LEN: usize = 2;
@@ -63,12 +69,12 @@ struct TravelOde<'a> {
     pedal_force_slope: f64,
 }
 
-impl System<f64, Vector1<f64>> for TravelOde<'_> {
-    fn system(&self, t: f64, y: &Vector1<f64>, dy: &mut Vector1<f64>) {
+impl TravelOde<'_> {
+    /// dV/dt at `t` into the step with `volume` in line and caliper.
+    fn rate(&self, t: f64, volume: f64) -> f64 {
         let pedal = pedal_force_at(self.pedal_force_start, self.pedal_force_slope, t);
-        dy[0] = self
-            .hydraulics
-            .volume_rate(self.hydraulics.master_cylinder_pressure(pedal), y[0]);
+        self.hydraulics
+            .volume_rate(self.hydraulics.master_cylinder_pressure(pedal), volume)
     }
 }
 
@@ -99,11 +105,7 @@ fn finite_volume(volume: f64, t: f64) -> Result<f64, Error> {
 
 /// One classical Runge-Kutta step of length `h` from (`t`, `volume`).
 fn rk4(ode: &TravelOde, t: f64, h: f64, volume: f64) -> f64 {
-    let f = |t: f64, v: f64| {
-        let mut dy = Vector1::new(0.0);
-        ode.system(t, &Vector1::new(v), &mut dy);
-        dy[0]
-    };
+    let f = |t: f64, v: f64| ode.rate(t, v);
     let k1 = f(t, volume);
     let k2 = f(t + h / 2.0, volume + h / 2.0 * k1);
     let k3 = f(t + h / 2.0, volume + h / 2.0 * k2);
@@ -281,8 +283,8 @@ impl HydraulicBrake {
         (h.volume_rate(master_pressure, volume) - h.volume_rate(master_pressure, volume + dv)) / dv
     }
 
-    /// One Dopri5 run from `t0` to `t1` (times from the step's start) under the pedal ramp
-    /// (start, slope), taking at most `budget` solver steps and counting them off it.
+    /// One Dormand-Prince run from `t0` to `t1` (times from the step's start) under the pedal
+    /// ramp (start, slope), taking at most `budget` solver steps and counting them off it.
     fn solve(
         &self,
         (pedal_force_start, pedal_force_slope): (f64, f64),
@@ -302,38 +304,22 @@ impl HydraulicBrake {
             *budget -= 1;
             return finite_volume(rk4(&ode, t0, t1 - t0, volume), t1);
         }
-        let mut solver = Dopri5::from_param(
-            ode,
-            t0,
-            t1,
-            t1 - t0,
-            Vector1::new(volume),
-            RELATIVE_TOLERANCE,
-            ABSOLUTE_TOLERANCE,
-            0.9,     // safety factor (Hairer's default)
-            0.04,    // beta of the PI step controller (default)
-            0.2,     // smallest step factor (default)
-            10.0,    // largest step factor (default)
-            t1 - t0, // largest step
-            0.0,     // initial step: chosen by the solver
+        // Initial step chosen by the solver, largest step the span, no stiffness test (it would
+        // stop a long step at rest, where the step size is set by stability rather than
+        // accuracy; the result is still error-controlled).
+        let run = dopri5::integrate(
+            |t, v: &[f64; 1]| [ode.rate(t, v[0])],
+            (t0, t1),
+            [volume],
+            TOLERANCES,
             *budget,
-            // The stiffness test would stop a long step at rest, where the step size is set by
-            // stability rather than accuracy; the result is still error-controlled.
-            u32::MAX,
-            OutputType::Sparse,
-        );
-        let stats = solver.integrate().map_err(|e| match e {
-            ode_solvers::dop_shared::IntegrationError::MaxNumStepReached { x, .. } => too_stiff(x),
-            e => Error::Integration(e.to_string()),
+        )
+        .map_err(|e| match e {
+            Failure::TooManySteps { t, .. } => too_stiff(t),
+            e @ Failure::StepSizeUnderflow { .. } => Error::Integration(e.to_string()),
         })?;
-        let used = stats.accepted_steps.saturating_add(stats.rejected_steps);
-        *budget = budget.saturating_sub(used);
-        let end = solver
-            .y_out()
-            .last()
-            .map(|y| y[0])
-            .ok_or_else(|| Error::Integration("no result".to_string()))?;
-        finite_volume(end, t1)
+        *budget -= run.steps();
+        finite_volume(run.y[0], t1)
     }
 
     /// True while the pads touch the disc (the piston is past the running clearance).
