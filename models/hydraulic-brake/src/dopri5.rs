@@ -10,8 +10,9 @@
 //! is the error estimate.
 //!
 //! Step-size control: the one of Hairer's Fortran code DOPRI5 (Hairer, Nørsett & Wanner,
-//! section II.4, "Automatic Step Size Control", with the Lund-stabilized (PI) controller of
-//! section IV.2 in Hairer & Wanner, *Solving ODEs II*), with that code's defaults:
+//! section II.4, "Practical Error Estimation and Step Size Selection", with the stabilized (PI,
+//! "Lund") controller of section IV.2 in Hairer & Wanner, *Solving ODEs II*), with that code's
+//! defaults:
 //!
 //! * error norm `err = sqrt(1/N Σ (e_i / sk_i)²)`, `sk_i = atol + rtol · max(|y_i|, |y1_i|)`;
 //! * a step is accepted when `err <= 1`; the new step is `h / fac` with
