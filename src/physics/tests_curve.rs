@@ -52,6 +52,28 @@ fn the_curve_interpolates_its_points_and_holds_the_last() {
 }
 
 #[test]
+fn segments_away_from_zero_speed_interpolate_their_own_end_points() {
+    // A falling then rising curve: segment 1 runs from (0.05, 0.38) to (0.2, 0.45), so
+    // mu(0.1) = 0.38 + (0.1 - 0.05) / (0.2 - 0.05) * (0.45 - 0.38), written out by hand.
+    let curve = with_curve(&[(0.0, 0.5), (0.05, 0.38), (0.2, 0.45), (0.5, 0.45)]).friction_curve();
+    let (a, b) = curve.segment(1);
+    let slope = (0.45 - 0.38) / (0.2 - 0.05);
+    assert!((b - slope).abs() < 1e-13, "slope {b}");
+    assert!((a - (0.38 - slope * 0.05)).abs() < 1e-14, "intercept {a}");
+    assert!((curve.at(0.1) - (0.38 + 0.05 / 0.15 * 0.07)).abs() < 1e-15);
+    // both ends of the segment are its points
+    assert!((a + b * 0.05 - 0.38).abs() < 1e-15 && (a + b * 0.2 - 0.45).abs() < 1e-15);
+}
+
+#[test]
+fn a_coefficient_of_zero_is_a_point_of_the_curve() {
+    // ">= 0": a pad that loses all grip at speed is a curve, not an error.
+    let p = with_curve(&[(0.0, 0.5), (0.1, 0.0)]);
+    assert!(p.validate().is_ok(), "{:?}", p.validate());
+    assert_eq!(p.friction_curve().at(0.3), 0.0);
+}
+
+#[test]
 fn invalid_curves_are_refused_by_name() {
     let refused = |p: Parameters| {
         let e = p.validate().unwrap_err();
@@ -131,4 +153,26 @@ fn the_critical_slope_is_where_the_slope_cancels_the_brake_damping() {
     assert!((half * 2.0 - slope).abs() < 1e-9 * slope.abs());
     // no falling slope of a frictionless brake destabilises anything
     assert_eq!(critical_slope(&p, 0.0, 100.0), None);
+}
+
+/// At the critical slope the modes of steady sliding hold one undamped oscillation, the pad's,
+/// at the frequency the bisection reports; the same slope under the modes' own scaling (the
+/// damper `rb Fn slope`) comes from twice the force and half the slope.
+#[test]
+fn the_sliding_modes_at_the_critical_slope_hold_an_undamped_pad_mode() {
+    let p = Parameters::AUTOMATIC;
+    let force = 1066.0;
+    let (slope, hz) = critical_slope(&p, force, 100.0).unwrap();
+    let modes = sliding_modes(&p, force, slope);
+    let least = modes
+        .iter()
+        .filter(|m| m.damped_hz > 0.0)
+        .min_by(|a, b| a.damping_ratio.total_cmp(&b.damping_ratio))
+        .unwrap();
+    assert!(least.damping_ratio.abs() < 1e-6, "{least:?}");
+    assert!(
+        (least.damped_hz - hz).abs() < 1e-6 * hz,
+        "{least:?} against {hz}"
+    );
+    assert_eq!(sliding_modes(&p, 2.0 * force, 0.5 * slope), modes);
 }
