@@ -358,6 +358,61 @@ pub(crate) fn in_call<R>(f: impl FnOnce() -> R) -> R {
     })
 }
 
+/// What the importer asked an instantiation for, read from either ABI's arguments.
+pub(crate) struct Request<'a> {
+    /// The instantiating function's name, without the prefix.
+    pub function: &'static str,
+    /// The instance name; refused when empty.
+    pub instance_name: &'a str,
+    /// Why an empty name is refused, in the ABI's words (what it takes for empty).
+    pub empty_name: &'static str,
+    /// The ABI's own refusal of its other arguments, if any.
+    pub refusal: Option<String>,
+    /// The GUID or instantiation token, `None` when NULL or not UTF-8, and the argument's name.
+    pub token: (Option<&'a str>, &'static str),
+}
+
+impl Request<'_> {
+    /// Why the request is refused, in order: the name, the ABI's own rules, the token.
+    fn problem(self, d: &ModelDescription) -> Option<String> {
+        let (token, token_name) = self.token;
+        if self.instance_name.is_empty() {
+            Some(self.empty_name.to_string())
+        } else if self.refusal.is_some() {
+            self.refusal
+        } else if token == Some(d.guid) {
+            None
+        } else {
+            Some(format!(
+                "{token_name} {} does not match this binary's {}: the modelDescription.xml and \
+                 binary are of different versions",
+                token.unwrap_or("(NULL)"),
+                d.guid
+            ))
+        }
+    }
+}
+
+/// Makes an instance for `request`, or refuses it through `logger` (NULL returned): the one
+/// instantiation of both ABIs. `guard` is the logger for refusals that must not touch the
+/// instance; `abi` makes the ABI's own part once the request passed.
+pub(crate) fn make<M: Model, X: Abi>(
+    names: &'static crate::instance::FunctionNames,
+    (logger, guard): (Box<dyn Logger>, Option<Box<dyn Logger>>),
+    logging_on: bool,
+    request: Request,
+    abi: impl FnOnce(&Instance<M>) -> X,
+) -> Option<*mut c_void> {
+    let instance = Instance::<M>::new(names, logger, logging_on);
+    let function = request.function;
+    if let Some(problem) = request.problem(M::description()) {
+        instance.refuse(function, &problem);
+        return None;
+    }
+    let abi = abi(&instance);
+    Some(allocate::<M, X>(guard, instance, abi))
+}
+
 /// An instantiation: the quiet panic hook installed, the thread marked, panics caught.
 pub(crate) fn instantiate(make: impl FnOnce() -> Option<*mut c_void>) -> *mut c_void {
     install_quiet_panic_hook();

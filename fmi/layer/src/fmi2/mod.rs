@@ -214,42 +214,43 @@ pub unsafe fn fmi2Instantiate<M: Model>(
             None => Box::new(Silent),
         };
         let md: &ModelDescription = M::description();
-        let instance = Instance::<M>::new(&NAMES, logger, logging_on != FMI2_FALSE);
-        let problem = if name.is_empty() {
-            Some("instanceName is NULL or empty".to_string())
-        } else if fmu_type != FMI2_CO_SIMULATION {
-            Some(format!(
-                "fmuType {fmu_type} is not fmi2CoSimulation ({FMI2_CO_SIMULATION}): {} supports Co-Simulation only",
-                md.model_identifier
-            ))
-        } else {
-            match unsafe { text(fmu_guid) } {
-                Some(guid) if guid == md.guid => None,
-                guid => Some(format!(
-                    "fmuGUID {} does not match this binary's {}: the modelDescription.xml and binary are of different versions",
-                    guid.unwrap_or("(NULL)"),
-                    md.guid
-                )),
-            }
+        let request = guard::Request {
+            function: "Instantiate",
+            instance_name: &name,
+            empty_name: "instanceName is NULL or empty",
+            refusal: (fmu_type != FMI2_CO_SIMULATION).then(|| {
+                format!(
+                    "fmuType {fmu_type} is not fmi2CoSimulation ({FMI2_CO_SIMULATION}): {} supports Co-Simulation only",
+                    md.model_identifier
+                )
+            }),
+            token: (unsafe { text(fmu_guid) }, "fmuGUID"),
         };
-        if let Some(problem) = problem {
-            instance.refuse("Instantiate", &problem);
-            return None;
-        }
-        // The model needs no resources; a location that is not a file URI is only worth a note.
-        if !fmu_resource_location.is_null()
-            && let Err(e) = unsafe { text(fmu_resource_location) }
-                .ok_or_else(|| "is not UTF-8".to_string())
-                .and_then(resource_path)
-        {
-            instance.log(
-                Status::Warning,
-                Category::StatusWarning,
-                &format!("fmi2Instantiate: fmuResourceLocation {e}; the model needs no resources"),
-            );
-        }
         let guard = guard.map(|logger| Box::new(logger) as Box<dyn Logger>);
-        Some(guard::allocate::<M, Fmi2>(guard, instance, Fmi2))
+        guard::make::<M, Fmi2>(
+            &NAMES,
+            (logger, guard),
+            logging_on != FMI2_FALSE,
+            request,
+            |instance| {
+                // The model needs no resources; a location that is not a file URI is only worth a
+                // note.
+                if !fmu_resource_location.is_null()
+                    && let Err(e) = unsafe { text(fmu_resource_location) }
+                        .ok_or_else(|| "is not UTF-8".to_string())
+                        .and_then(resource_path)
+                {
+                    instance.log(
+                        Status::Warning,
+                        Category::StatusWarning,
+                        &format!(
+                            "fmi2Instantiate: fmuResourceLocation {e}; the model needs no resources"
+                        ),
+                    );
+                }
+                Fmi2
+            },
+        )
     })
 }
 

@@ -205,37 +205,30 @@ pub unsafe fn fmi3InstantiateCoSimulation<M: Model>(
         };
         let guard = log_message.map(logger);
         let logger = log_message.map_or(Box::new(Silent) as Box<dyn Logger>, logger);
-        let md = M::description();
-        let instance = Instance::<M>::new(&NAMES, logger, logging_on != FALSE);
-        let name = unsafe { text(instance_name) }.unwrap_or("");
-        let problem = if name.is_empty() {
-            Some("instanceName is NULL, empty or not UTF-8".to_string())
-        } else if n_required_intermediate_variables > 0 {
-            Some(format!(
-                "{n_required_intermediate_variables} requiredIntermediateVariables: no variable has intermediateUpdate=\"true\""
-            ))
-        } else {
-            match unsafe { text(instantiation_token) } {
-                Some(token) if token == md.guid => None,
-                token => Some(format!(
-                    "instantiationToken {} does not match this binary's {}: the modelDescription.xml and binary are of different versions",
-                    token.unwrap_or("(NULL)"),
-                    md.guid
-                )),
-            }
+        let request = guard::Request {
+            function: "InstantiateCoSimulation",
+            instance_name: unsafe { text(instance_name) }.unwrap_or(""),
+            empty_name: "instanceName is NULL, empty or not UTF-8",
+            refusal: (n_required_intermediate_variables > 0).then(|| {
+                format!(
+                    "{n_required_intermediate_variables} requiredIntermediateVariables: no variable has intermediateUpdate=\"true\""
+                )
+            }),
+            token: (unsafe { text(instantiation_token) }, "instantiationToken"),
         };
-        if let Some(problem) = problem {
-            instance.refuse("InstantiateCoSimulation", &problem);
-            return None;
-        }
-        let abi = Fmi3 {
-            event_mode_used: event_mode_used != FALSE,
-            early_return_allowed: early_return_allowed != FALSE,
-            event_mode: false,
-            intermediate_update,
-            environment,
-        };
-        Some(guard::allocate::<M, Fmi3>(guard, instance, abi))
+        guard::make::<M, Fmi3>(
+            &NAMES,
+            (logger, guard),
+            logging_on != FALSE,
+            request,
+            |_| Fmi3 {
+                event_mode_used: event_mode_used != FALSE,
+                early_return_allowed: early_return_allowed != FALSE,
+                event_mode: false,
+                intermediate_update,
+                environment,
+            },
+        )
     })
 }
 
