@@ -273,3 +273,69 @@ fn a_ramped_force_on_a_falling_curve_does_not_depend_on_the_step() {
         }
     }
 }
+
+/// The output derivatives while slipping on a sloped segment: the state's first and second
+/// derivatives and the friction torque's rate, against the slipping equations with the friction
+/// torque `s rb Fn mu(|v|)` read off the table at the state's own slip speed (not through the
+/// solver's sloped matrix), under a ramped force and ramped loads.
+#[test]
+fn rates_on_a_sloped_segment_follow_the_friction_torque_of_the_table() {
+    let p = with_curve(AT, &[(0.0, 0.5), (0.05, 0.38), (1.0, 0.30)]);
+    let mut x = physics::static_equilibrium(&AT, 76.8, 0.0);
+    x[index::ROTOR_SPEED] = x[index::BRAKE_SPEED] + 0.3;
+    let ramp = LoadRamp {
+        start: Loads {
+            normal_force: 1500.0,
+            drive_torque: 76.8,
+            slope_torque: 0.0,
+        },
+        slope: Loads {
+            normal_force: -2000.0,
+            drive_torque: 300.0,
+            slope_torque: 50.0,
+        },
+    };
+    let mut integrator = Integrator::at_equilibrium(&p, &ramp.start);
+    integrator.set_motion(Motion {
+        state: x,
+        contact: Contact::Slipping(Direction::Forward),
+        transitions: 0,
+        segment: 1,
+        curve_crossings: 0,
+    });
+    let (first, second, torque_rate) = integrator.rates(&ramp, 0.0);
+
+    let v = slip_velocity(&x);
+    let b = (0.30 - 0.38) / (1.0 - 0.05);
+    let mu = 0.38 + b * (v - 0.05);
+    let system = physics::slipping_system(&p);
+    let torque = p.rb * 1500.0 * mu;
+    let expected_first = system.a * x + system.g * nalgebra::SVector::from([76.8, 0.0, torque]);
+    let slip_rate = expected_first[index::ROTOR_SPEED] - expected_first[index::BRAKE_SPEED];
+    let expected_torque_rate = p.rb * (-2000.0 * mu + 1500.0 * b * slip_rate);
+    let expected_second = system.a * expected_first
+        + system.g * nalgebra::SVector::from([300.0, 50.0, expected_torque_rate]);
+    assert!(
+        (torque_rate - expected_torque_rate).abs() < 1e-9 * expected_torque_rate.abs(),
+        "{torque_rate} against {expected_torque_rate}"
+    );
+    for i in 0..8 {
+        assert!(
+            (first[i] - expected_first[i]).abs() < 1e-9 * (1.0 + expected_first[i].abs()),
+            "first[{i}]: {} against {}",
+            first[i],
+            expected_first[i]
+        );
+        assert!(
+            (second[i] - expected_second[i]).abs() < 1e-9 * (1.0 + expected_second[i].abs()),
+            "second[{i}]: {} against {}",
+            second[i],
+            expected_second[i]
+        );
+    }
+    // A falling segment under a falling force: the slope term is not negligible here.
+    assert!(
+        (1500.0 * b * slip_rate).abs() > 1e-3 * (2000.0 * mu),
+        "{slip_rate}"
+    );
+}
