@@ -13,6 +13,12 @@ from .fmu import Description, binary_in
 
 
 def make_engine(description: Description, folder, name: str):
+    from .coupled import CoupledNativeEngine, is_system
+
+    if is_system(description):
+        if name != "native":
+            raise ValueError(f"a coupled system runs on the native engine only, not {name}")
+        return CoupledNativeEngine(description, pathlib.Path(folder))
     return {"native": NativeEngine, "fmpy": FmpyEngine}[name](description, pathlib.Path(folder))
 
 
@@ -46,6 +52,10 @@ def at(kind: str, values: list, k: int, t: float) -> float:
     if kind == "tanh":
         offset, amplitude, tau, t0 = values
         return offset - amplitude * tanh((t - t0) / tau)
+    if kind == "cosine":
+        offset, amplitude, tau, t0 = values
+        s = min(max((t - t0) / tau, 0.0), 1.0)
+        return offset - amplitude * (0.5 * (1.0 - math.cos(math.pi * s)))
     return values[k] if k < len(values) else values[-1]
 
 

@@ -121,6 +121,10 @@ class Fmu:
                                "binaries/") and not n.endswith("/"))) or "no binaries") + ")")
         return Fmu(data, hashlib.sha256(data).hexdigest(), d)
 
+    def extract(self, folder: pathlib.Path) -> None:
+        with zipfile.ZipFile(io.BytesIO(self.data)) as z:
+            z.extractall(folder)
+
 
 _UNZIPPED: dict = {}
 _LOCK = threading.Lock()
@@ -132,13 +136,12 @@ def _remove_unzipped() -> None:
         shutil.rmtree(folder, ignore_errors=True)
 
 
-def unzipped(fmu: Fmu) -> pathlib.Path:
-    """This process's unzipped copy of the FMU (made once per digest)."""
+def unzipped(fmu) -> pathlib.Path:
+    """This process's unzipped copy of the FMU, or of a system's FMUs (made once per digest)."""
     with _LOCK:
         if fmu.digest not in _UNZIPPED:
             folder = pathlib.Path(tempfile.mkdtemp(prefix=f"brakegroan-{fmu.digest[:12]}-"))
-            with zipfile.ZipFile(io.BytesIO(fmu.data)) as z:
-                z.extractall(folder)
+            fmu.extract(folder)
             _UNZIPPED[fmu.digest] = folder
         return _UNZIPPED[fmu.digest]
 

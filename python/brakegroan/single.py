@@ -87,6 +87,9 @@ def simulate(spec=None, *, fmu=None, force=None, engine_name: str = "native", ss
     if ssv is not None:
         spec = spec.with_parameter_set(ssv)
     spec = spec.with_values(values)
+    if spec.coupled:
+        raise SpecError('a coupled system (input = "pedal") runs with `brakegroan sweep`; '
+                        '`run` takes one FMU')
     from .sweep import Plan, provenance, read_fmu, refuse
 
     fmu_path = pathlib.Path(fmu or spec.fmu or default_fmu())

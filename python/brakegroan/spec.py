@@ -13,12 +13,21 @@ import numpy as np
 
 from .fmu import Description
 
-# The paper's brake release Fn(t) = Fm - beta tanh(t / tau), Fm = slip line + beta/2 + offset.
+# The paper's brake release Fn(t) = Fm - beta tanh(t / tau), Fm = slip line + beta/2 + offset;
+# or (input = "pedal") the pedal force of a coupled system, pedal_hold - beta tanh(t / tau).
+# profile = "cosine" eases by beta over tau seconds instead (a half cosine), then holds.
 SCENARIO_DEFAULTS = dict(vehicle="AT", stop_time=2.0, step_size=1e-4, beta=30.0, tau=0.4,
                          force_offset=0.0, friction_gap=None, slip_line=None,
-                         force_input="brakeNormalForce")
+                         force_input="brakeNormalForce", input="force", profile="tanh",
+                         pedal_hold=None, exchange="jacobi")
 NUMERIC_SCENARIO = ("stop_time", "step_size", "beta", "tau", "force_offset", "friction_gap",
-                    "slip_line")
+                    "slip_line", "pedal_hold")
+INPUTS = ("force", "pedal")
+PROFILES = ("tanh", "cosine")
+EXCHANGES = ("jacobi", "gauss-seidel")
+# Scenario keys a force release's record leaves out at their defaults (results written before
+# the pedal scenario existed resume as before).
+PEDAL_KEYS = ("input", "profile", "pedal_hold", "exchange")
 # Outputs observed in every run; transitions = "" counts the switches from `sticking`.
 ANALYSIS_DEFAULTS = dict(slip_velocity="slipVelocity", sticking="sticking",
                          transitions="stickSlipTransitions", steady_from=None)
@@ -32,9 +41,8 @@ PRESETS = {
 # The steady window of the analysis starts at this fraction of the run by default: 1.2 s of
 # the paper's 2 s runs, where its release has settled (docs/validation.md).
 STEADY_FRACTION = 0.6
-TOP_LEVEL = ("fmu", "parameter_set", "scenario", "parameters", "sweep", "analysis",
-             "batch_size",
-             "friction_curve")
+TOP_LEVEL = ("fmu", "system", "parameter_set", "scenario", "parameters", "sweep", "analysis",
+             "batch_size", "friction_curve")
 # The keys of the scenario's release, which a force from a file (`run --force`) replaces.
 RELEASE_KEYS = ("beta", "tau", "force_offset", "slip_line")
 
@@ -59,7 +67,8 @@ class Resolved:
     stop_time: float
     step_size: float
     steady_from: float
-    force: tuple                # ("tanh", [Fm, beta, tau, t0]) or ("samples", [...])
+    force: tuple                # (profile, [Fm, beta, tau, t0]) or ("samples", [...]); the
+                                # pedal's for a coupled system
     slip_line: float | None
 
 
@@ -78,6 +87,12 @@ class Spec:
     parameter_set_path: pathlib.Path | None = None
     # How `friction_curve` was turned into the FMU's table (resampling and its error).
     friction_note: str | None = None
+    # The coupled system (input = "pedal"): an SSP archive; None: the shipped BrakeSystem.ssp.
+    system: pathlib.Path | None = None
+
+    @property
+    def coupled(self) -> bool:
+        return self.scenario["input"] == "pedal"
 
     # ----------------------------------------------------------------- reading
     @staticmethod
@@ -138,11 +153,7 @@ class Spec:
         if batch is not None and (isinstance(batch, bool) or not isinstance(batch, int)
                                   or batch < 1):
             raise SpecError(f"batch_size: expected a positive integer, got {batch!r}")
-        fmu = data.get("fmu")
-        if fmu is not None:
-            fmu = pathlib.Path(fmu)
-            if base is not None and not fmu.is_absolute():
-                fmu = pathlib.Path(base) / fmu
+        fmu, system = (_path(data, key, base) for key in ("fmu", "system"))
         ssv = data.get("parameter_set")
         values, ssv_path = {}, None
         if ssv is not None:
@@ -153,8 +164,9 @@ class Spec:
                 ssv_path = pathlib.Path(base) / ssv_path
             values = read_ssv(ssv_path)
         spec = Spec(scenario, parameters, axes, samples, seed, ranges, analysis, fmu, batch,
-                    values, ssv_path, friction_note)
+                    values, ssv_path, friction_note, system)
         spec._check_scenario(scenario, "[scenario]")
+        spec._check_input(data.get("scenario", {}))
         spec._check_friction()
         return spec
 
@@ -162,6 +174,31 @@ class Spec:
         """This spec with the start values of an SSV file (as `--ssv` does)."""
         path = pathlib.Path(path)
         return dataclasses.replace(self, parameter_set=read_ssv(path), parameter_set_path=path)
+
+    def _check_input(self, given: dict) -> None:
+        """What the pedal scenario needs, and what it cannot use."""
+        if not self.coupled:
+            if self.system is not None:
+                raise SpecError('system: a coupled system runs with [scenario] input = "pedal" '
+                                '(the pedal force is its scenario)')
+            if "exchange" in given:
+                raise SpecError('[scenario] exchange: applies to a coupled system '
+                                '(input = "pedal")')
+            if self.scenario["pedal_hold"] is not None or "pedal_hold" in self.swept:
+                raise SpecError('[scenario] pedal_hold: applies to input = "pedal"')
+            return
+        if self.fmu is not None:
+            raise SpecError('fmu: with input = "pedal" the FMUs are the system\'s; give '
+                            'system = "X.ssp" (`brakegroan system` builds one around a '
+                            'hydraulic FMU)')
+        if self.scenario["pedal_hold"] is None and "pedal_hold" not in self.swept:
+            raise SpecError('[scenario] input = "pedal" needs pedal_hold (N, the pedal force '
+                            'held before the release)')
+        for key in ("force_offset", "slip_line", "force_input"):
+            if key in given or key in self.swept:
+                raise SpecError(f'[scenario] {key}: applies to a force release; with input = '
+                                '"pedal" the pedal force is pedal_hold - beta tanh(t / tau) '
+                                '(or its cosine profile)')
 
     def _check_friction(self) -> None:
         """friction_gap sets mu_k: a mu_k given as well would be dropped without a word."""
@@ -172,10 +209,11 @@ class Spec:
                  if "friction_gap" not in self.swept else "a swept friction_gap")
         for source, names in (("[parameters]", self.parameters), ("[sweep]", self.swept),
                               ("the parameter set", self.parameter_set)):
-            if "mu_k" in names:
-                given = (f" = {names['mu_k']:g}" if isinstance(names, dict) else "")
-                raise SpecError(f"{where} sets mu_k = mu_s - friction_gap, and {source} gives "
-                                f"mu_k{given} too: give one of them")
+            for name in names:
+                if name == "mu_k" or (self.coupled and name.endswith(".mu_k")):
+                    given = (f" = {names[name]:g}" if isinstance(names, dict) else "")
+                    raise SpecError(f"{where} sets mu_k = mu_s - friction_gap, and {source} "
+                                    f"gives {name}{given} too: give one of them")
 
     # ----------------------------------------------------------------- the runs
     @property
@@ -224,9 +262,15 @@ class Spec:
             raise SpecError(f"{where} slip_line: must be > 0, got {s['slip_line']:g}")
         if not isinstance(s["force_input"], str):
             raise SpecError(f"{where} force_input: expected a variable name")
+        for key, known in (("input", INPUTS), ("profile", PROFILES), ("exchange", EXCHANGES)):
+            if s[key] not in known:
+                raise SpecError(f"{where} {key}: {s[key]!r}; known: "
+                                f"{', '.join(repr(k) for k in known)}")
 
     def check_names(self, d: Description) -> None:
         """Every FMU name the spec uses exists, with a causality that can take a value."""
+        if self.coupled:
+            return self._check_system_names(d)
         v = d.variables
         force = self.scenario["force_input"]
         if force not in v or v[force].causality != "input" or v[force].type != "Real":
@@ -250,31 +294,48 @@ class Spec:
         for name in self.swept:
             if name not in SCENARIO_DEFAULTS or name == "force_input":
                 need(name, "[sweep]")
+        self._check_outputs(d)
+
+    def _check_system_names(self, d) -> None:
+        """The coupled system's names: `Component.name` of a Real parameter or input of one of
+        its two components; the vehicle's start values go to the brake component."""
+        from .coupled import component_variable, is_system
+
+        if not is_system(d):
+            raise SpecError('[scenario] input = "pedal" runs a coupled system: give system = '
+                            '"X.ssp", not an FMU')
+        for name in PRESETS[self.scenario["vehicle"]]:
+            component_variable(d, f"{d.brake}.{name}",
+                               f"vehicle = {self.scenario['vehicle']!r} sets")
+        for name in self.parameter_set:
+            component_variable(d, name, f"parameter_set {self.parameter_set_path}:")
+        for name in self.parameters:
+            component_variable(d, name, "[parameters]")
+        for name in self.swept:
+            if name not in SCENARIO_DEFAULTS:
+                component_variable(d, name, "[sweep]")
+        if self.scenario["friction_gap"] is not None or "friction_gap" in self.swept:
+            component_variable(d, f"{d.brake}.mu_k", "friction_gap sets")
+        self._check_outputs(d.parts[d.brake], f" (component {d.brake})")
+
+    def _check_outputs(self, d: Description, whose: str = "") -> None:
+        v = d.variables
         for key in ("slip_velocity", "sticking"):
             name = self.analysis[key]
             if name not in v or v[name].causality != "output":
-                raise SpecError(f"[analysis] {key}: the FMU has no output {name!r}")
+                raise SpecError(f"[analysis] {key}: the FMU{whose} has no output {name!r}")
         name = self.analysis["transitions"]
         if name and (name not in v or v[name].type != "Integer"):
-            raise SpecError(f"[analysis] transitions: the FMU has no Integer output {name!r}"
-                            " (\"\" counts the switches of the sticking output)")
+            raise SpecError(f"[analysis] transitions: the FMU{whose} has no Integer output "
+                            f"{name!r} (\"\" counts the switches of the sticking output)")
 
     def resolve(self, d: Description, values: dict, force_samples=None) -> Resolved:
         """The run with the swept `values`; `force_samples` (one per communication point)
         replaces the scenario's release."""
-        s = dict(self.scenario)
+        if self.coupled:
+            return self._resolve_system(d, values)
+        s, fixed = self._values_of(values)
         start = {n: x.start for n, x in d.variables.items()}
-        fixed = dict(PRESETS[s["vehicle"]] if "vehicle" not in values
-                     else PRESETS[values["vehicle"]])
-        fixed.update(self.parameter_set)
-        fixed.update(self.parameters)
-        for name, value in values.items():
-            if name in SCENARIO_DEFAULTS:
-                s[name] = value
-            else:
-                fixed[name] = value
-        if values:
-            self._check_scenario(s, "swept")
 
         def value(name):
             x = fixed.get(name, start.get(name))
@@ -294,7 +355,7 @@ class Spec:
         steps = round(stop / h)
         if force_samples is None:
             fm = slip + s["beta"] / 2.0 + s["force_offset"]
-            force = ("tanh", [fm, s["beta"], s["tau"], 0.0])
+            force = (s["profile"], [fm, s["beta"], s["tau"], 0.0])
         else:
             force = ("samples", [float(x) for x in force_samples])
         variables = d.variables
@@ -307,28 +368,79 @@ class Spec:
         steady = STEADY_FRACTION * stop if steady is None else _number("steady_from", steady)
         return Resolved((start_values, inputs, 0.0, h, steps), stop, h, steady, force, slip)
 
+    def _values_of(self, values: dict, prefix: str = "") -> tuple:
+        """The scenario with the swept scenario keys of `values`, and the start values by
+        name: the vehicle's preset (its names prefixed with `prefix`), then the parameter set,
+        [parameters] and the other swept names."""
+        s = dict(self.scenario)
+        fixed = {prefix + n: x for n, x in PRESETS[values.get("vehicle", s["vehicle"])].items()}
+        fixed.update(self.parameter_set)
+        fixed.update(self.parameters)
+        for name, value in values.items():
+            if name in SCENARIO_DEFAULTS:
+                s[name] = value
+            else:
+                fixed[name] = value
+        if values:
+            self._check_scenario(s, "swept")
+        return s, fixed
+
+    def _resolve_system(self, d, values: dict) -> Resolved:
+        """A run of the coupled system: (brake case, hydraulics case, coupling)."""
+        s, fixed = self._values_of(values, f"{d.brake}.")
+        variables = d.variables
+        if s["friction_gap"] is not None:
+            mu_s = f"{d.brake}.mu_s"
+            fixed[f"{d.brake}.mu_k"] = fixed.get(mu_s, variables[mu_s].start) - s["friction_gap"]
+        h, stop = s["step_size"], s["stop_time"]
+        steps = round(stop / h)
+        pedal = (s["profile"], [s["pedal_hold"], s["beta"], s["tau"], 0.0])
+        cases = {}
+        for component in (d.brake, d.hydraulics):
+            own = {n.partition(".")[2]: float(x) for n, x in fixed.items()
+                   if n.partition(".")[0] == component}
+            v = d.parts[component].variables
+            start_values = [(v[n].vr, x) for n, x in own.items() if v[n].causality == "parameter"]
+            inputs = [(v[n].vr, "constant", [x]) for n, x in own.items()
+                      if v[n].causality == "input"]
+            if component == d.hydraulics:
+                inputs.append((v[d.pedal_input].vr, pedal[0], pedal[1]))
+            cases[component] = (start_values, inputs, 0.0, h, steps)
+        coupling = (d.parts[d.hydraulics].variables[d.force_output].vr,
+                    d.parts[d.brake].variables[d.force_input].vr, s["exchange"])
+        steady = self.analysis["steady_from"]
+        steady = STEADY_FRACTION * stop if steady is None else _number("steady_from", steady)
+        return Resolved((cases[d.brake], cases[d.hydraulics], coupling), stop, h, steady, pedal,
+                        None)
+
     def record(self, d: Description) -> dict:
         """Everything that decides the results, resolved: every scenario and analysis key
         (defaults included), the value of every Real parameter and input the runs start from
         (the FMU's start values under the preset, the parameter set and [parameters]), and the
         swept names with their values. Two specs with the same record give the same runs."""
-        fixed = dict(PRESETS[self.scenario["vehicle"]])
-        fixed.update(self.parameter_set)
-        fixed.update(self.parameters)
-        force = self.scenario["force_input"]
-        start = {n: fixed.get(n, v.start) for n, v in d.variables.items()
-                 if v.type == "Real" and v.causality in ("parameter", "input")
-                 and n != force and n not in self.swept}
+        if self.coupled:
+            fixed = self._values_of({}, f"{d.brake}.")[1]
+            start = {f"{c}.{n}": fixed.get(f"{c}.{n}", v.start) for c in d.parts
+                     for n, v in d.settable(c).items() if f"{c}.{n}" not in self.swept}
+            scenario = dict(self.scenario)
+        else:
+            fixed = self._values_of({})[1]
+            force = self.scenario["force_input"]
+            start = {n: fixed.get(n, v.start) for n, v in d.variables.items()
+                     if v.type == "Real" and v.causality in ("parameter", "input")
+                     and n != force and n not in self.swept}
+            scenario = {k: v for k, v in self.scenario.items()
+                        if k not in PEDAL_KEYS or v != SCENARIO_DEFAULTS[k]}
         if self.samples is None:
             sweep = {name: values for name, values in self.axes}
         else:
             sweep = {"samples": self.samples, "seed": self.seed,
                      **{n: {"low": lo, "high": hi} for n, (lo, hi) in self.ranges.items()}}
-        return {"scenario": dict(self.scenario), "parameters": start,
+        return {"scenario": scenario, "parameters": start,
                 "analysis": dict(self.analysis), "sweep": sweep}
 
     def probe(self, d: Description) -> tuple:
-        v = d.variables
+        v = d.parts[d.brake].variables if self.coupled else d.variables
 
         def out(name):
             return (v[name].vr, v[name].type)
@@ -370,6 +482,17 @@ def read_ssv(path: pathlib.Path) -> dict:
     if not values:
         raise SpecError(f"{path}: the parameter set holds no Real, Integer or Boolean value")
     return values
+
+
+def _path(data: dict, key: str, base) -> pathlib.Path | None:
+    """A file named by the spec, relative to the spec's folder."""
+    value = data.get(key)
+    if value is None:
+        return None
+    if not isinstance(value, str):
+        raise SpecError(f"{key}: expected a file path, got {value!r}")
+    path = pathlib.Path(value)
+    return pathlib.Path(base) / path if base is not None and not path.is_absolute() else path
 
 
 def _table(data: dict, name: str, defaults: dict) -> dict:

@@ -71,12 +71,34 @@ def read_fmu(path) -> Fmu:
         raise SpecError(str(e)) from None
 
 
+def read_system(path):
+    from .coupled import System
+    from .fmu import FmuError
+
+    try:
+        return System.read(path)
+    except FmuError as e:
+        raise SpecError(str(e)) from None
+
+
+def default_system() -> pathlib.Path:
+    """BrakeSystem.ssp beside the default BrakeGroan FMU (the one this package carries)."""
+    return default_fmu().with_name("BrakeSystem.ssp")
+
+
 def plan(spec: Spec, fmu_path=None, check_values: bool = True,
          time_limit: float = isolate.DEFAULT_TIME_LIMIT) -> Plan:
-    """Reads the FMU and resolves every run; raises SpecError before any run for an unknown
-    name, an empty range or a value the FMU refuses."""
-    path = pathlib.Path(fmu_path or spec.fmu or default_fmu())
-    fmu = read_fmu(path)
+    """Reads the FMU (or the coupled system) and resolves every run; raises SpecError before
+    any run for an unknown name, an empty range or a value the FMU refuses."""
+    if spec.coupled:
+        if fmu_path is not None:
+            raise SpecError('--fmu: with input = "pedal" the FMUs are the system\'s; give '
+                            'system = "X.ssp" in the spec')
+        path = pathlib.Path(spec.system or default_system())
+        fmu = read_system(path)
+    else:
+        path = pathlib.Path(fmu_path or spec.fmu or default_fmu())
+        fmu = read_fmu(path)
     spec.check_names(fmu.description)
     cases = spec.cases()
     items = []
@@ -141,9 +163,7 @@ def refuse(fmu: Fmu, cases: list, items: list,
     in a child process; a refusal names the values it was given."""
     distinct = {}
     for values, item in zip(cases, items):
-        start_values, inputs = item[1][0], item[1][1]
-        key = (tuple(start_values), tuple((vr, k, tuple(v[:1])) for vr, k, v in inputs))
-        distinct.setdefault(key, (values, item[1]))
+        distinct.setdefault(_start_key(item[1]), (values, item[1]))
     keys = list(distinct)
     answers = isolate.check(fmu, [distinct[k][1] for k in keys], time_limit)
     refused = [(distinct[k][0], distinct[k][1], why) for k, why in zip(keys, answers) if why]
@@ -155,17 +175,35 @@ def refuse(fmu: Fmu, cases: list, items: list,
                         + "\n".join(lines) + more)
 
 
+def _start_key(case: tuple) -> tuple:
+    """What initialization sees of a case: its start values and the inputs' first values (for
+    a coupled case, both FMUs')."""
+    if len(case) == 3:
+        return tuple(_start_key(c) for c in case[:2])
+    start_values, inputs = case[0], case[1]
+    return (tuple(start_values), tuple((vr, k, tuple(v[:1])) for vr, k, v in inputs))
+
+
 def _named(fmu: Fmu, case: tuple, why: str) -> str:
     """The values the run gave to every variable a refusal names (the FMU may name a
-    variable it compares against without its value)."""
+    variable it compares against without its value); for a coupled case, those of the
+    component the refusal starts with."""
     import re
 
-    by_vr = {v.vr: v.name for v in fmu.description.variables.values()}
+    from .coupled import is_system
+
+    d = fmu.description
+    if is_system(d):
+        component = why.partition(":")[0]
+        if component not in d.parts:
+            return ""
+        d, case = d.parts[component], case[0 if component == d.brake else 1]
+    by_vr = {v.vr: v.name for v in d.variables.values()}
     given = {by_vr[vr]: x for vr, x in case[0]}
     given.update({by_vr[vr]: v[0] for vr, kind, v in case[1] if kind == "constant"})
-    start = {n: v.start for n, v in fmu.description.variables.items()}
+    start = {n: v.start for n, v in d.variables.items()}
     named = [n for n in dict.fromkeys(re.findall(r"[A-Za-z_][A-Za-z0-9_.]*", why))
-             if n in fmu.description.variables]
+             if n in d.variables]
     shown = [f"{n} = {given.get(n, start.get(n)):g}" for n in named
              if given.get(n, start.get(n)) is not None]
     return f" (the run sets {', '.join(shown)})" if shown else ""
@@ -367,6 +405,9 @@ def sweep(spec_or_path, out, *, workers: int | None = None, scheduler: str | Non
     if scheduler and not serial:
         reachable(scheduler)
     spec = spec_or_path if isinstance(spec_or_path, Spec) else Spec.load(spec_or_path)
+    if spec.coupled and engine_name != "native":
+        raise SpecError(f'--engine {engine_name}: a coupled system (input = "pedal") runs on '
+                        'the native engine only')
     if not time_limit > 0:
         raise SpecError(f"the wall-time limit must be > 0 s, got {time_limit:g}")
     p = plan(spec, fmu, time_limit=time_limit)

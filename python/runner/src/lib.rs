@@ -8,8 +8,10 @@
 #![forbid(unsafe_code)]
 
 pub mod classify;
+pub mod coupled;
 pub mod signal;
 
+pub use coupled::{Coupled, Coupling, Exchange, SystemCase};
 pub use signal::{ANCHOR, Signal, tanh};
 
 use fmi_import::{Instance, Library};
@@ -143,9 +145,10 @@ impl Runner {
     /// Sets the start values and constant inputs, and initializes (up to exit from
     /// initialization mode). Separate so that a sweep can ask the FMU whether it accepts
     /// values before running anything.
-    fn initialize(&mut self, case: &Case) -> Result<&mut Instance, String> {
+    fn initialize(&mut self, case: &Case, extra: &[(u32, f64)]) -> Result<&mut Instance, String> {
         let instance = self.fresh()?;
-        let (mut vrs, mut values): (Vec<u32>, Vec<f64>) = case.start_values.iter().copied().unzip();
+        let (mut vrs, mut values): (Vec<u32>, Vec<f64>) =
+            case.start_values.iter().chain(extra).copied().unzip();
         for (vr, signal) in &case.inputs {
             vrs.push(*vr);
             values.push(signal.at(0, case.start_time));
@@ -162,19 +165,13 @@ impl Runner {
 
     /// Whether the FMU accepts the case's start values: `None`, or the FMU's refusal.
     pub fn check(&mut self, case: &Case) -> Option<String> {
-        self.initialize(case).err()
+        self.initialize(case, &[]).err()
     }
 
     /// Runs one case, observing `probe` and recording `record`. Never panics on FMU errors:
     /// they end the run and are returned in [`Outcome::error`].
     pub fn run(&mut self, case: &Case, probe: &Probe, record: &Record) -> Outcome {
-        let start = Instant::now();
-        let mut outcome = Outcome::default();
-        if let Err(e) = self.step_through(case, probe, record, &mut outcome) {
-            outcome.error = Some(e);
-        }
-        outcome.wall = start.elapsed().as_secs_f64();
-        outcome
+        timed(|out| self.step_through(case, probe, record, out))
     }
 
     fn step_through(
@@ -184,10 +181,17 @@ impl Runner {
         record: &Record,
         out: &mut Outcome,
     ) -> Result<(), String> {
-        if !(case.step.is_finite() && case.step > 0.0) {
-            return Err(format!("communication step {} is not positive", case.step));
-        }
-        let (varying_vrs, varying): (Vec<u32>, Vec<&Signal>) = case
+        check_step(case)?;
+        let mut feed = self.feed(case);
+        let result = self.step_with(case, probe, record, out, &mut feed);
+        self.keep(feed);
+        result
+    }
+
+    /// The case's varying inputs, sampled on its grid (or the samples kept from the last run
+    /// when its inputs and grid were the same). Give them back with [`Runner::keep`].
+    fn feed(&mut self, case: &Case) -> Feed {
+        let (vrs, varying): (Vec<u32>, Vec<&Signal>) = case
             .inputs
             .iter()
             .filter(|(_, s)| !matches!(s, Signal::Constant(_)))
@@ -208,9 +212,15 @@ impl Runner {
             }
             self.sampled = Some((varying.iter().map(|s| (*s).clone()).collect(), grid));
         }
-        let result = self.step_with(case, probe, record, out, &varying_vrs, &tables);
-        self.tables = tables;
-        result
+        Feed {
+            values: vec![0.0; vrs.len()],
+            vrs,
+            tables,
+        }
+    }
+
+    fn keep(&mut self, feed: Feed) {
+        self.tables = feed.tables;
     }
 
     fn step_with(
@@ -219,38 +229,109 @@ impl Runner {
         probe: &Probe,
         record: &Record,
         out: &mut Outcome,
-        varying_vrs: &[u32],
-        tables: &[Vec<f64>],
+        feed: &mut Feed,
     ) -> Result<(), String> {
-        let mut values = vec![0.0; varying_vrs.len()];
-        let instance = self.initialize(case)?;
-        let mut reader = Reader::new(probe, record);
-        let mut sticking = reader.sample(instance, &mut out.trace)?;
-        out.initially_sticking = sticking;
-        out.max_abs_slip_velocity = reader.slip.abs();
+        let instance = self.initialize(case, &[])?;
+        let mut watch = Watch::start(probe, record, instance, out)?;
         for k in 0..case.steps {
             let t = case.start_time + k as f64 * case.step;
-            if !values.is_empty() {
-                for (value, table) in values.iter_mut().zip(tables) {
-                    *value = table[k];
-                }
-                instance.set_real(varying_vrs, &values).map_err(text)?;
-            }
+            feed.set(instance, k)?;
             instance
                 .do_step(t, case.step, true)
                 .map_err(|e| format!("at t = {t}: {e}"))?;
-            let now = reader.sample(instance, &mut out.trace)?;
-            out.steps_done = k + 1;
-            out.max_abs_slip_velocity = out.max_abs_slip_velocity.max(reader.slip.abs());
-            if now != sticking {
-                out.switches.push((t, now));
-                sticking = now;
-            }
+            watch.after_step(instance, k, t, out)?;
         }
-        if let Some(counter) = probe.transitions {
-            out.transitions = Some(reader.integer(instance, counter)?);
-        }
+        watch.finish(instance, out)?;
         instance.terminate().map_err(text)?;
+        Ok(())
+    }
+}
+
+/// The outcome of `run`, its error and its wall time.
+fn timed(run: impl FnOnce(&mut Outcome) -> Result<(), String>) -> Outcome {
+    let start = Instant::now();
+    let mut outcome = Outcome::default();
+    if let Err(e) = run(&mut outcome) {
+        outcome.error = Some(e);
+    }
+    outcome.wall = start.elapsed().as_secs_f64();
+    outcome
+}
+
+fn check_step(case: &Case) -> Result<(), String> {
+    if case.step.is_finite() && case.step > 0.0 {
+        Ok(())
+    } else {
+        Err(format!("communication step {} is not positive", case.step))
+    }
+}
+
+/// The varying inputs of a run: one table of values per input, set at each communication point.
+struct Feed {
+    vrs: Vec<u32>,
+    tables: Vec<Vec<f64>>,
+    values: Vec<f64>,
+}
+
+impl Feed {
+    /// Sets the inputs' values at communication point `k`.
+    fn set(&mut self, instance: &mut Instance, k: usize) -> Result<(), String> {
+        if self.vrs.is_empty() {
+            return Ok(());
+        }
+        for (value, table) in self.values.iter_mut().zip(&self.tables) {
+            *value = table[k];
+        }
+        instance.set_real(&self.vrs, &self.values).map_err(text)?;
+        Ok(())
+    }
+}
+
+/// Follows the observed FMU through a run: the contact state at every communication point,
+/// its switches and the peak slip velocity, into the [`Outcome`].
+struct Watch<'a> {
+    reader: Reader<'a>,
+    sticking: bool,
+}
+
+impl<'a> Watch<'a> {
+    /// Reads the state after initialization.
+    fn start(
+        probe: &'a Probe,
+        record: &'a Record,
+        instance: &mut Instance,
+        out: &mut Outcome,
+    ) -> Result<Self, String> {
+        let mut reader = Reader::new(probe, record);
+        let sticking = reader.sample(instance, &mut out.trace)?;
+        out.initially_sticking = sticking;
+        out.max_abs_slip_velocity = reader.slip.abs();
+        Ok(Watch { reader, sticking })
+    }
+
+    /// Reads the state after step `k`, which started at `t`.
+    fn after_step(
+        &mut self,
+        instance: &mut Instance,
+        k: usize,
+        t: f64,
+        out: &mut Outcome,
+    ) -> Result<(), String> {
+        let now = self.reader.sample(instance, &mut out.trace)?;
+        out.steps_done = k + 1;
+        out.max_abs_slip_velocity = out.max_abs_slip_velocity.max(self.reader.slip.abs());
+        if now != self.sticking {
+            out.switches.push((t, now));
+            self.sticking = now;
+        }
+        Ok(())
+    }
+
+    /// Reads the switch counter at the end, if the probe has one.
+    fn finish(&mut self, instance: &mut Instance, out: &mut Outcome) -> Result<(), String> {
+        if let Some(counter) = self.reader.probe.transitions {
+            out.transitions = Some(self.reader.integer(instance, counter)?);
+        }
         Ok(())
     }
 }

@@ -1,5 +1,6 @@
 //! The inputs of a run: an input's value at every communication point, held over the step
-//! that starts there, from a constant, a smooth tanh release or a table of samples.
+//! that starts there, from a constant, a smooth tanh release, a half-cosine release or a table
+//! of samples.
 
 /// An input's value at the communication point `t`, held over the step that starts there.
 #[derive(Clone, Debug, PartialEq)]
@@ -7,6 +8,14 @@ pub enum Signal {
     Constant(f64),
     /// `offset - amplitude * tanh((t - t0) / tau)`: a smooth release (or apply, amplitude < 0).
     Tanh {
+        offset: f64,
+        amplitude: f64,
+        tau: f64,
+        t0: f64,
+    },
+    /// `offset - amplitude * (1 - cos(pi s)) / 2`, `s = (t - t0) / tau` clamped to [0, 1]: a
+    /// release from `offset` by `amplitude` eased over `tau` seconds from `t0`, then held.
+    Cosine {
         offset: f64,
         amplitude: f64,
         tau: f64,
@@ -27,6 +36,15 @@ impl Signal {
                 tau,
                 t0,
             } => offset - amplitude * tanh((t - t0) / tau),
+            Signal::Cosine {
+                offset,
+                amplitude,
+                tau,
+                t0,
+            } => {
+                let s = ((t - t0) / tau).clamp(0.0, 1.0);
+                offset - amplitude * (0.5 * (1.0 - (std::f64::consts::PI * s).cos()))
+            }
             Signal::Samples(v) => v.get(k).or(v.last()).copied().unwrap_or(f64::NAN),
         }
     }
@@ -96,6 +114,22 @@ mod tests {
         assert_eq!(s.at(0, 0.0), 100.0);
         // tanh(1) = 0.7615941559557649 (Abramowitz & Stegun 4.5)
         assert!((s.at(4, 0.4) - (100.0 - 30.0 * 0.761_594_155_955_764_9)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn cosine_signal_eases_from_offset_by_amplitude_and_holds() {
+        let s = Signal::Cosine {
+            offset: 30.0,
+            amplitude: 20.0,
+            tau: 0.5,
+            t0: 0.1,
+        };
+        assert_eq!(s.at(0, 0.0), 30.0);
+        assert_eq!(s.at(0, 0.1), 30.0);
+        // halfway through: cos(pi / 2) = 0, half the depth
+        assert!((s.at(0, 0.35) - 20.0).abs() < 1e-12);
+        assert_eq!(s.at(0, 0.6), 10.0);
+        assert_eq!(s.at(0, 5.0), 10.0);
     }
 
     #[test]
