@@ -33,7 +33,7 @@ SYMBOLS = {"beta": r"$\beta$", "tau": r"$\tau$", "force_offset": "force offset",
            "rb": r"$r_b$"}
 # The scenario keys' units (the FMU's names take theirs from its modelDescription).
 SCENARIO_UNITS = {"beta": "N", "tau": "s", "force_offset": "N", "friction_gap": "1",
-                  "slip_line": "N", "stop_time": "s", "step_size": "s"}
+                  "slip_line": "N", "stop_time": "s", "step_size": "s", "pedal_hold": "N"}
 # A map with more rows of panels than this is not drawn (the terminal says so).
 MAX_PANELS = 12
 
