@@ -1,7 +1,8 @@
 """The `brakegroan system` commands of the README's coupling section and of docs/coupling.md run
 as written, on a hydraulic FMU that is not ours (LagBrake, compiled here, saved under the name
 the docs use), and print what they say; the masters table for LagBrake in docs/coupling.md is
-what scripts/coupling/masters.py prints for that system."""
+what scripts/coupling/masters.py prints for that system; the section's coupled sweep runs as
+written and gives the classes its text states."""
 import os
 import pathlib
 import re
@@ -10,6 +11,7 @@ import subprocess
 import sys
 import zipfile
 
+import pyarrow.parquet as pq
 import pytest
 from fmpy.ssp.ssd import read_ssd
 
@@ -67,3 +69,24 @@ def test_the_masters_table_for_lagbrake_is_what_the_script_prints(fmu_path, tmp_
     rows = [line for line in done.stdout.splitlines() if re.match(r"\| \d", line)]
     documented = COUPLING.split("A system the command built around LagBrake")[1].split("\n\n")[1]
     assert rows == [line for line in documented.splitlines() if re.match(r"\| \d", line)]
+
+
+def test_the_coupled_sweep_runs_as_written_and_gives_what_the_text_says(fmu_path, tmp_path):
+    spec = re.search(r"```toml\n(.*?)```", SECTION, re.S).group(1)
+    name = re.match(r"# (\S+):", spec).group(1)
+    (tmp_path / name).write_text(spec)
+    command = next(line for block in re.findall(r"```sh\n(.*?)```", SECTION, re.S)
+                   for line in block.splitlines() if " sweep " in line)
+    words = shlex.split(command)
+    assert words[:3] == [VENV_TOOL, "sweep", name]
+    words[0] = str(pathlib.Path(sys.executable).parent / "brakegroan")
+    done = subprocess.run(words + ["--serial", "--no-progress"], cwd=tmp_path,
+                          capture_output=True, text=True, timeout=300,
+                          env={**os.environ, "BRAKEGROAN_FMU": fmu_path})
+    assert done.returncode == 0, done.stderr
+    out = tmp_path / words[words.index("--out") + 1]
+    classes = {(r["beta"], r["HydraulicBrake.boosterGain"]): r["class"]
+               for r in pq.read_table(out / "runs.parquet").to_pylist()}
+    assert len(classes) == 9
+    assert (classes[(3.0, 5.0)], classes[(3.0, 4.0)]) == ("holds", "sustained groan")
+    assert (classes[(6.0, 5.0)], classes[(6.0, 6.0)]) == ("transient groan", "sustained groan")
