@@ -41,7 +41,7 @@ PRESETS = {
 # The steady window of the analysis starts at this fraction of the run by default: 1.2 s of
 # the paper's 2 s runs, where its release has settled (docs/validation.md).
 STEADY_FRACTION = 0.6
-TOP_LEVEL = ("fmu", "system", "parameter_set", "scenario", "parameters", "sweep", "analysis",
+TOP_LEVEL = ("fmu", "system", "hydraulics", "parameter_set", "scenario", "parameters", "sweep", "analysis",
              "batch_size", "friction_curve")
 # The keys of the scenario's release, which a force from a file (`run --force`) replaces.
 RELEASE_KEYS = ("beta", "tau", "force_offset", "slip_line")
@@ -89,6 +89,9 @@ class Spec:
     friction_note: str | None = None
     # The coupled system (input = "pedal"): an SSP archive; None: the shipped BrakeSystem.ssp.
     system: pathlib.Path | None = None
+    # Or a hydraulic FMU the system is built around: {"fmu": path, "force_output": name,
+    # "pedal_input": name or None}, as `brakegroan system` takes them.
+    hydraulics: dict | None = None
 
     @property
     def coupled(self) -> bool:
@@ -164,7 +167,7 @@ class Spec:
                 ssv_path = pathlib.Path(base) / ssv_path
             values = read_ssv(ssv_path)
         spec = Spec(scenario, parameters, axes, samples, seed, ranges, analysis, fmu, batch,
-                    values, ssv_path, friction_note, system)
+                    values, ssv_path, friction_note, system, _hydraulics(data, base))
         spec._check_scenario(scenario, "[scenario]")
         spec._check_input(data.get("scenario", {}))
         spec._check_friction()
@@ -178,9 +181,10 @@ class Spec:
     def _check_input(self, given: dict) -> None:
         """What the pedal scenario needs, and what it cannot use."""
         if not self.coupled:
-            if self.system is not None:
-                raise SpecError('system: a coupled system runs with [scenario] input = "pedal" '
-                                '(the pedal force is its scenario)')
+            for key in ("system", "hydraulics"):
+                if getattr(self, key) is not None:
+                    raise SpecError(f'{key}: a coupled system runs with [scenario] input = '
+                                    '"pedal" (the pedal force is its scenario)')
             if "exchange" in given:
                 raise SpecError('[scenario] exchange: applies to a coupled system '
                                 '(input = "pedal")')
@@ -189,8 +193,10 @@ class Spec:
             return
         if self.fmu is not None:
             raise SpecError('fmu: with input = "pedal" the FMUs are the system\'s; give '
-                            'system = "X.ssp" (`brakegroan system` builds one around a '
-                            'hydraulic FMU)')
+                            'system = "X.ssp" or hydraulics = "MyBrake.fmu"')
+        if self.system is not None and self.hydraulics is not None:
+            raise SpecError("system and hydraulics: give the system's archive or the hydraulic "
+                            "FMU to build it around, not both")
         if self.scenario["pedal_hold"] is None and "pedal_hold" not in self.swept:
             raise SpecError('[scenario] input = "pedal" needs pedal_hold (N, the pedal force '
                             'held before the release)')
@@ -482,6 +488,26 @@ def read_ssv(path: pathlib.Path) -> dict:
     if not values:
         raise SpecError(f"{path}: the parameter set holds no Real, Integer or Boolean value")
     return values
+
+
+HYDRAULICS_KEYS = ("fmu", "force_output", "pedal_input")
+
+
+def _hydraulics(data: dict, base) -> dict | None:
+    """`hydraulics = "MyBrake.fmu"` or `{ fmu = .., force_output = .., pedal_input = .. }`."""
+    value = data.get("hydraulics")
+    if value is None:
+        return None
+    table = {"fmu": value} if isinstance(value, str) else value
+    if not isinstance(table, dict) or "fmu" not in table or set(table) - set(HYDRAULICS_KEYS):
+        raise SpecError("hydraulics: give the hydraulic FMU's path, or { fmu = .., "
+                        "force_output = .., pedal_input = .. } (the last two optional)")
+    for key, x in table.items():
+        if not isinstance(x, str):
+            raise SpecError(f"hydraulics.{key}: expected a string, got {x!r}")
+    return {"fmu": _path(table, "fmu", base),
+            "force_output": table.get("force_output", "brakeNormalForce"),
+            "pedal_input": table.get("pedal_input")}
 
 
 def _path(data: dict, key: str, base) -> pathlib.Path | None:

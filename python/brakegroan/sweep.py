@@ -81,6 +81,20 @@ def read_system(path):
         raise SpecError(str(e)) from None
 
 
+def built_system(hydraulics: dict):
+    """The system `brakegroan system` builds around the spec's hydraulic FMU (and the default
+    BrakeGroan FMU), read into memory; the archive is written into a temporary folder."""
+    import tempfile
+
+    from .system import write_system
+
+    with tempfile.TemporaryDirectory(prefix="brakegroan-system-") as folder:
+        path = pathlib.Path(folder) / "System.ssp"
+        write_system(hydraulics["fmu"], path, force_output=hydraulics["force_output"],
+                     pedal_input=hydraulics["pedal_input"])
+        return read_system(path)
+
+
 def default_system() -> pathlib.Path:
     """BrakeSystem.ssp beside the default BrakeGroan FMU (the one this package carries)."""
     return default_fmu().with_name("BrakeSystem.ssp")
@@ -94,8 +108,12 @@ def plan(spec: Spec, fmu_path=None, check_values: bool = True,
         if fmu_path is not None:
             raise SpecError('--fmu: with input = "pedal" the FMUs are the system\'s; give '
                             'system = "X.ssp" in the spec')
-        path = pathlib.Path(spec.system or default_system())
-        fmu = read_system(path)
+        if spec.hydraulics is not None:
+            path = pathlib.Path(spec.hydraulics["fmu"])
+            fmu = built_system(spec.hydraulics)
+        else:
+            path = pathlib.Path(spec.system or default_system())
+            fmu = read_system(path)
     else:
         path = pathlib.Path(fmu_path or spec.fmu or default_fmu())
         fmu = read_fmu(path)

@@ -178,6 +178,30 @@ def test_a_lagbrake_system_swept_over_its_own_time_constant(exchange, tmp_path, 
     assert rows[0]["stick_slip_transitions"] != rows[1]["stick_slip_transitions"]
 
 
+def test_a_hydraulic_fmu_given_alone_runs_as_the_system_built_around_it(tmp_path, fmu_path,
+                                                                         monkeypatch):
+    """`hydraulics = { fmu = .. }` builds the system `brakegroan system` would: the same runs,
+    row for row; an output it does not have is refused with the outputs it has."""
+    ssp = lag_system(tmp_path, fmu_path)
+    fmu = tmp_path / "lag" / "LagBrake.fmu"
+    spec = {"scenario": {"input": "pedal", "pedal_hold": 40.0, "beta": 15.5, "tau": 0.3,
+                         "stop_time": 0.5, "step_size": STEP},
+            "sweep": {"LagBrake.gain": [30.0, 42.0]}}
+    lag = {"fmu": str(fmu), "force_output": "padForce", "pedal_input": "pedal_N"}
+    monkeypatch.setenv("BRAKEGROAN_FMU", fmu_path)     # the BrakeGroan it is coupled to
+    given = rows_of({**spec, "hydraulics": lag}, tmp_path / "given")
+    built = rows_of(spec, tmp_path / "built", ssp)
+
+    def kept(rows):     # NaN as None, so that equal rows compare equal; wall time left out
+        return [{k: None if isinstance(v, float) and math.isnan(v) else v
+                 for k, v in r.items() if k != "wall_time"} for r in rows]
+
+    assert kept(given) == kept(built)
+    assert given[0]["class"] != given[1]["class"]
+    e = refusal({**spec, "hydraulics": {**lag, "force_output": "force"}}, None)
+    assert "force" in e and "padForce" in e, e
+
+
 def refusal(spec: dict, system) -> str:
     with pytest.raises(SpecError) as e:
         rows_of(spec, pathlib.Path("/nonexistent/never-written"), system)
@@ -211,6 +235,10 @@ def test_options_that_do_not_apply_are_refused(system_path, tmp_path):
         ({"scenario": {"pedal_hold": 20.0}}, "pedal_hold: applies to input = \"pedal\""),
         ({"scenario": {"exchange": "jacobi"}}, "exchange: applies to a coupled system"),
         ({"system": "X.ssp"}, "system: a coupled system runs with"),
+        ({"hydraulics": "X.fmu"}, "hydraulics: a coupled system runs with"),
+        ({"scenario": pedal, "system": "X.ssp", "hydraulics": "X.fmu"}, "not both"),
+        ({"scenario": pedal, "hydraulics": {"fmu": "X.fmu", "force": "f"}},
+         "hydraulics: give the hydraulic FMU's path"),
         ({"scenario": {**pedal, "profile": "linear"}}, "profile: 'linear'; known: 'tanh'"),
     ]:
         with pytest.raises(SpecError) as e:
