@@ -146,8 +146,9 @@ def main() -> None:
                      ("libcosim_held", "libcosim, pedal held: `simulate_until`, nothing set "
                       "from Python")):
         print(f"| {label} | {ms[k]:.2f} |")
-    print(f"coupled / (BrakeGroan alone + HydraulicBrake alone) = {result['coupled_over_parts']:.2f}; "
-          f"libcosim whole run / coupled = {result['libcosim_over_coupled']:.0f}")
+    print(f"coupled / (BrakeGroan alone + HydraulicBrake alone) = "
+          f"{result['coupled_over_parts']:.2f}; libcosim whole run / coupled = "
+          f"{result['libcosim_over_coupled']:.0f}")
 
 
 if __name__ == "__main__":

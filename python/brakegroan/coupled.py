@@ -137,9 +137,11 @@ def component_variable(d: SystemDescription, name: str, where: str) -> tuple:
 
     component, dot, var = name.partition(".")
     if not dot or component not in d.parts:
-        raise SpecError(f"{where} {name}: the system has no component {component!r}"
-                        f"{'' if dot else ' (give Component.name)'}; its components: "
-                        f"{', '.join(d.parts)}")
+        owners = [c for c in d.parts if name in d.settable(c)]
+        hint = (" (give Component.name" + (f": {', '.join(f'{c}.{name}' for c in owners)}"
+                                           if owners else "") + ")") if not dot else ""
+        raise SpecError(f"{where} {name}: the system has no component {component!r}{hint}; "
+                        f"its components: {', '.join(d.parts)}")
     settable = d.settable(component)
     if var not in settable:
         v = d.parts[component].variables.get(var)

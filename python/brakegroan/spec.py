@@ -41,8 +41,8 @@ PRESETS = {
 # The steady window of the analysis starts at this fraction of the run by default: 1.2 s of
 # the paper's 2 s runs, where its release has settled (docs/validation.md).
 STEADY_FRACTION = 0.6
-TOP_LEVEL = ("fmu", "system", "hydraulics", "parameter_set", "scenario", "parameters", "sweep", "analysis",
-             "batch_size", "friction_curve")
+TOP_LEVEL = ("fmu", "system", "hydraulics", "parameter_set", "scenario", "parameters", "sweep",
+             "analysis", "batch_size", "friction_curve")
 # The keys of the scenario's release, which a force from a file (`run --force`) replaces.
 RELEASE_KEYS = ("beta", "tau", "force_offset", "slip_line")
 

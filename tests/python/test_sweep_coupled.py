@@ -217,7 +217,7 @@ def test_names_are_refused_naming_the_component_and_what_it_has(system_path):
     assert "component HydraulicBrake has no Real parameter or input 'lineDiam'" in e, e
     assert "lineDiameter" in e and "pedalRatio" in e, e
     e = refusal({**base, "parameters": {"kd": 9000.0}}, system_path)
-    assert "(give Component.name)" in e, e
+    assert "(give Component.name: BrakeGroan.kd)" in e, e
     e = refusal({**base, "parameters": {"BrakeGroan.slipVelocity": 1.0}}, system_path)
     assert "(it is a output Real)" in e, e
     e = refusal({**base, "parameters": {"BrakeGroan.brakeNormalForce": 1.0}}, system_path)
