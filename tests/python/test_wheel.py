@@ -242,6 +242,26 @@ def test_sweep_on_local_workers_and_on_a_dask_scheduler(installed):
     assert rows(work / "cluster")[0] == local
 
 
+def test_the_coupled_example_runs_the_carried_system(installed):
+    """examples/coupled-release.toml names no system: the wheel's own BrakeSystem.ssp is run
+    (both its FMUs in the worker's child), on a 2 x 2 grid, each vehicle."""
+    venv, _, _, work = installed
+    three_by_three(installed)
+    text = (work / "examples" / "coupled-release.toml").read_text()
+    spec = work / "coupled-2x2.toml"
+    spec.write_text(text[:text.index("[sweep]")] + '[sweep]\nvehicle = ["AT", "MT"]\n'
+                    "beta = [3.0, 4.5]\ntau = [0.05, 0.8]\n")
+    run(installed, "brakegroan", "sweep", spec.name, "--out", "coupled", "--workers", "2",
+        "--no-progress")
+    table = pq.read_table(work / "coupled" / "runs.parquet")
+    record = json.loads(table.schema.metadata[b"brakegroan"])
+    assert pathlib.Path(record["files"]["fmu"]).name == "BrakeSystem.ssp"
+    assert pathlib.Path(record["files"]["fmu"]).is_relative_to(venv), record["files"]
+    # a 3 N release holds (the pedal stays above the slip line's), 4.5 N groans on
+    assert {(r["beta"], r["class"]) for r in table.to_pylist()} == {
+        (3.0, "holds"), (4.5, "sustained groan")}
+
+
 def test_run_draws_its_figures(installed):
     work = installed[3]
     three_by_three(installed)

@@ -111,12 +111,10 @@ impl Coupled {
         out: &mut Outcome,
         [down_feed, up_feed]: [&mut Feed; 2],
     ) -> Result<(), String> {
-        let (brake, upstream, coupling) = (&case.brake, &case.upstream, &case.coupling);
+        let (brake, coupling) = (&case.brake, &case.coupling);
         let (down_name, up_name) = (self.brake_name.clone(), self.upstream_name.clone());
-        let at = |name: &str, t: f64| {
-            let name = name.to_owned();
-            move |e: fmi_import::Error| format!("{name}: at t = {t}: {e}")
-        };
+        // (the message is made only when a call fails)
+        let at = |name: &str, t: f64, e: fmi_import::Error| format!("{name}: at t = {t}: {e}");
         let (down, up, initial) = self.initialize(case)?;
         let mut watch = Watch::start(probe, record, down, out)?;
         let (output, input) = ([coupling.output], [coupling.input]);
@@ -131,24 +129,30 @@ impl Coupled {
                 .map_err(|e| format!("{down_name}: {e}"))?;
             match coupling.exchange {
                 Exchange::Jacobi => {
-                    down.set_real(&input, &held).map_err(at(&down_name, t))?;
-                    up.do_step(t, brake.step, true).map_err(at(&up_name, t))?;
+                    down.set_real(&input, &held)
+                        .map_err(|e| at(&down_name, t, e))?;
+                    up.do_step(t, brake.step, true)
+                        .map_err(|e| at(&up_name, t, e))?;
                     down.do_step(t, brake.step, true)
-                        .map_err(at(&down_name, t))?;
-                    up.get_real(&output, &mut held).map_err(at(&up_name, t))?;
+                        .map_err(|e| at(&down_name, t, e))?;
+                    up.get_real(&output, &mut held)
+                        .map_err(|e| at(&up_name, t, e))?;
                 }
                 Exchange::GaussSeidel => {
-                    up.do_step(t, brake.step, true).map_err(at(&up_name, t))?;
-                    up.get_real(&output, &mut held).map_err(at(&up_name, t))?;
-                    down.set_real(&input, &held).map_err(at(&down_name, t))?;
+                    up.do_step(t, brake.step, true)
+                        .map_err(|e| at(&up_name, t, e))?;
+                    up.get_real(&output, &mut held)
+                        .map_err(|e| at(&up_name, t, e))?;
+                    down.set_real(&input, &held)
+                        .map_err(|e| at(&down_name, t, e))?;
                     down.do_step(t, brake.step, true)
-                        .map_err(at(&down_name, t))?;
+                        .map_err(|e| at(&down_name, t, e))?;
                 }
             }
             watch.after_step(down, k, t, out)?;
         }
         watch.finish(down, out)?;
-        up.terminate().map_err(at(&up_name, upstream.start_time))?;
+        up.terminate().map_err(|e| format!("{up_name}: {e}"))?;
         down.terminate().map_err(text)?;
         Ok(())
     }
