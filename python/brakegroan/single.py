@@ -88,8 +88,14 @@ def simulate(spec=None, *, fmu=None, force=None, engine_name: str = "native", ss
         spec = spec.with_parameter_set(ssv)
     spec = spec.with_values(values)
     if spec.coupled:
-        raise SpecError('a coupled system (input = "pedal") runs with `brakegroan sweep`; '
-                        '`run` takes one FMU')
+        for given, what in ((force, "a force (--force)"), (fmu, "an FMU (--fmu)")):
+            if given is not None:
+                raise SpecError(f'{what} with input = "pedal": the system\'s hydraulics give '
+                                "the pad force; give one or the other")
+        if engine_name != "native":
+            raise SpecError(f'--engine {engine_name}: a coupled system (input = "pedal") runs '
+                            "on the native engine only")
+        return _simulate_system(spec, time_limit)
     from .sweep import Plan, provenance, read_fmu, refuse
 
     fmu_path = pathlib.Path(fmu or spec.fmu or default_fmu())
@@ -141,6 +147,47 @@ def simulate(spec=None, *, fmu=None, force=None, engine_name: str = "native", ss
             np.ascontiguousarray(samples).tobytes()).hexdigest()
     return Simulation(data, m, switches, h, r.steady_from, spec.scenario["vehicle"], units,
                       run_record)
+
+
+def _simulate_system(spec: Spec, time_limit: float) -> Simulation:
+    """One run of a coupled system: BrakeGroan's outputs, its inputs (the pad force as the
+    hydraulics gave it, held over each step) and the pedal force."""
+    from .sweep import Plan, provenance, refuse, system_of
+
+    path, system = system_of(spec)
+    d = system.description
+    spec.check_names(d)
+    r = spec.resolve(d, {})
+    refuse(system, [{}], [(0, r.case)], time_limit)
+    brake = d.parts[d.brake]
+    outputs = brake.outputs()
+    record = [(v.vr, v.type) for v in outputs] + [(brake.variables[d.force_input].vr, "Real")]
+    ok, out = isolate.run(system, "native", [r.case], spec.probe(d), record,
+                          time_limit=time_limit)[0]
+    isolate.stop_children()
+    if not ok:
+        raise RunFailed(f"the run failed: {out}")
+    h = r.step_size
+    m = metrics(out, r.stop_time, r.steady_from, step_size=h)
+    rows = out["steps_done"] + 1
+    trace = np.frombuffer(out["trace"], dtype=float).reshape(rows, len(record))
+    data = {"time": np.arange(rows) * h}
+    for i, v in enumerate(outputs):
+        data[v.name] = trace[:, i].copy()
+    data[d.force_input] = trace[:, -1].copy()
+    by_vr = {x.vr: x.name for x in brake.variables.values()}
+    for vr, kind, vals in r.case[0][1]:
+        data[by_vr[vr]] = _held(kind, vals, h, rows)
+    pedal = f"{d.hydraulics}.{d.pedal_input}"
+    data[pedal] = _held(*r.force, h, rows)
+    if out["error"]:
+        m["error"] = out["error"]
+    units = {v.name: v.unit for v in brake.variables.values() if v.unit}
+    units.update(time="s", **{pedal: d.parts[d.hydraulics].variables[d.pedal_input].unit})
+    one = dataclasses.replace(spec, axes=[], ranges={}, samples=None)
+    run_record = provenance(Plan(one, system, path, [{}], [], one.probe(d)), "native")
+    return Simulation(data, m, [(t, k) for t, k, _, _ in events(out)], h, r.steady_from,
+                      spec.scenario["vehicle"], units, run_record)
 
 
 class RunFailed(RuntimeError):
@@ -221,13 +268,14 @@ def draw(sim: Simulation, folder: pathlib.Path, echo=print) -> list:
 
 
 def parse_set(items: list) -> dict:
-    """NAME=VALUE pairs of --set; numbers unless the name is `vehicle` or `force_input`."""
+    """NAME=VALUE pairs of --set; numbers but for the names of `vehicle`, `force_input`,
+    `input`, `profile` and `exchange`."""
     values = {}
     for item in items or []:
         name, sep, text = item.partition("=")
         if not sep or not name:
             raise SpecError(f"--set {item!r}: expected NAME=VALUE")
-        if name in ("vehicle", "force_input"):
+        if name in ("vehicle", "force_input", "input", "profile", "exchange"):
             values[name] = text
             continue
         try:

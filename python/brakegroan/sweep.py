@@ -100,6 +100,15 @@ def default_system() -> pathlib.Path:
     return default_fmu().with_name("BrakeSystem.ssp")
 
 
+def system_of(spec: Spec) -> tuple:
+    """(where it was read from, the System) of a coupled spec: its `system` archive, one built
+    around its `hydraulics`, or the shipped BrakeSystem.ssp."""
+    if spec.hydraulics is not None:
+        return pathlib.Path(spec.hydraulics["fmu"]), built_system(spec.hydraulics)
+    path = pathlib.Path(spec.system or default_system())
+    return path, read_system(path)
+
+
 def plan(spec: Spec, fmu_path=None, check_values: bool = True,
          time_limit: float = isolate.DEFAULT_TIME_LIMIT) -> Plan:
     """Reads the FMU (or the coupled system) and resolves every run; raises SpecError before
@@ -108,12 +117,7 @@ def plan(spec: Spec, fmu_path=None, check_values: bool = True,
         if fmu_path is not None:
             raise SpecError('--fmu: with input = "pedal" the FMUs are the system\'s; give '
                             'system = "X.ssp" in the spec')
-        if spec.hydraulics is not None:
-            path = pathlib.Path(spec.hydraulics["fmu"])
-            fmu = built_system(spec.hydraulics)
-        else:
-            path = pathlib.Path(spec.system or default_system())
-            fmu = read_system(path)
+        path, fmu = system_of(spec)
     else:
         path = pathlib.Path(fmu_path or spec.fmu or default_fmu())
         fmu = read_fmu(path)

@@ -26,7 +26,8 @@ VENV = pathlib.Path(sys.executable).parent
 
 def test_the_section_has_its_commands():
     assert [shlex.split(c)[:2] for c in COMMANDS] == [
-        [".venv/bin/brakegroan", "sweep"], [".venv/bin/python", "benches/coupled.py"],
+        [".venv/bin/brakegroan", "sweep"], [".venv/bin/brakegroan", "run"],
+        [".venv/bin/python", "benches/coupled.py"],
         [".venv/bin/python", "scripts/coupling/release_maps.py"]]
 
 
@@ -63,8 +64,21 @@ def test_the_sweep_command_runs_on_a_smaller_grid(tmp_path, fmu_path):
     assert (out / "heatmap-beta-tau.png").is_file()
 
 
-def test_the_benchmark_command_runs_one_round(fmu_path):
+def test_the_run_command_writes_the_coupled_time_series(tmp_path, fmu_path):
     argv = shlex.split(COMMANDS[1])
+    argv[0] = str(VENV / "brakegroan")
+    argv[argv.index("--out") + 1] = str(tmp_path / "one")
+    done = subprocess.run(argv + ["--no-figures"], cwd=ROOT, capture_output=True, text=True,
+                          env=env(fmu_path), timeout=300)
+    assert done.returncode == 0, done.stderr
+    header = (tmp_path / "one" / "timeseries.csv").read_text().splitlines()[0].split(",")
+    assert {"brakeNormalForce [N]", "HydraulicBrake.pedalForce [N]", "slipVelocity [rad/s]"} \
+        <= set(header), header
+    assert "\nsustained groan: first slip" in done.stdout, done.stdout
+
+
+def test_the_benchmark_command_runs_one_round(fmu_path):
+    argv = shlex.split(COMMANDS[2])
     assert argv[2:] == ["--rounds", "7", "--runs", "20", "--libcosim-runs", "3"]
     done = subprocess.run([sys.executable, str(ROOT / argv[1]), "--rounds", "1", "--runs", "1",
                            "--libcosim-runs", "1", "--json", "--system",

@@ -202,6 +202,32 @@ def test_a_hydraulic_fmu_given_alone_runs_as_the_system_built_around_it(tmp_path
     assert "force" in e and "padForce" in e, e
 
 
+def test_one_coupled_run_records_the_pad_force_the_hydraulics_gave(tmp_path, fmu_path):
+    """`brakegroan run` of a LagBrake system: the pad force column is the lag's closed form
+    (row k + 1: the force held over step k, the lag's output at k h), the pedal column the
+    cosine, and the run's class and switches are the sweep's for the same values."""
+    from brakegroan.single import simulate
+
+    ssp = lag_system(tmp_path, fmu_path)
+    hold, beta, tau = 40.0, 15.5, 0.3
+    spec = {"system": str(ssp),
+            "scenario": {"input": "pedal", "profile": "cosine", "pedal_hold": hold, "beta": beta,
+                         "tau": tau, "stop_time": STOP, "step_size": STEP}}
+    sim = simulate(Spec.from_dict(spec))
+    pedal = cosine(hold, beta, tau)
+    steps = round(STOP / STEP)
+    force = lag_brake.lag(lambda k: pedal(k * STEP), STEP, steps, pedal(0.0))
+    assert sim["brakeNormalForce"].tolist() == pytest.approx([force[0]] + force[:-1], rel=1e-12)
+    assert sim["LagBrake.pedal_N"][1:].tolist() == pytest.approx(
+        [pedal(k * STEP) for k in range(steps)], rel=1e-12)
+    swept = rows_of({**spec, "sweep": {"tau": [tau]}}, tmp_path / "one")[0]
+    assert (sim.metrics["class"], sim.metrics["stick_slip_transitions"]) == \
+        (swept["class"], swept["stick_slip_transitions"])
+    assert sim.metrics["class"] == "sustained groan"
+    with pytest.raises(SpecError, match="the system's hydraulics give the pad force"):
+        simulate(Spec.from_dict(spec), force=([0.0, STOP], [1000.0, 1000.0]))
+
+
 def refusal(spec: dict, system) -> str:
     with pytest.raises(SpecError) as e:
         rows_of(spec, pathlib.Path("/nonexistent/never-written"), system)
