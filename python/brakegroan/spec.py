@@ -7,6 +7,7 @@ import dataclasses
 import itertools
 import math
 import pathlib
+import re
 import tomllib
 
 import numpy as np
@@ -25,6 +26,9 @@ NUMERIC_SCENARIO = ("stop_time", "step_size", "beta", "tau", "force_offset", "fr
 INPUTS = ("force", "pedal")
 PROFILES = ("tanh", "cosine")
 EXCHANGES = ("jacobi", "gauss-seidel")
+# The names of BrakeGroan's friction-curve table (`friction_curve`): in a coupled system they
+# are the brake component's.
+CURVE_NAME = re.compile(r"friction(Speed|Coefficient)\[\d+\]")
 # Scenario keys a force release's record leaves out at their defaults (results written before
 # the pedal scenario existed resume as before).
 PEDAL_KEYS = ("input", "profile", "pedal_hold", "exchange")
@@ -316,7 +320,7 @@ class Spec:
         for name in self.parameter_set:
             component_variable(d, name, f"parameter_set {self.parameter_set_path}:")
         for name in self.parameters:
-            component_variable(d, name, "[parameters]")
+            component_variable(d, _owned(name, f"{d.brake}."), "[parameters]")
         for name in self.swept:
             if name not in SCENARIO_DEFAULTS:
                 component_variable(d, name, "[sweep]")
@@ -381,7 +385,7 @@ class Spec:
         s = dict(self.scenario)
         fixed = {prefix + n: x for n, x in PRESETS[values.get("vehicle", s["vehicle"])].items()}
         fixed.update(self.parameter_set)
-        fixed.update(self.parameters)
+        fixed.update({_owned(n, prefix): x for n, x in self.parameters.items()})
         for name, value in values.items():
             if name in SCENARIO_DEFAULTS:
                 s[name] = value
@@ -488,6 +492,12 @@ def read_ssv(path: pathlib.Path) -> dict:
     if not values:
         raise SpecError(f"{path}: the parameter set holds no Real, Integer or Boolean value")
     return values
+
+
+def _owned(name: str, prefix: str) -> str:
+    """A name of [parameters] as the run sets it: a friction-curve point written without a
+    component is the brake component's (`prefix`) in a coupled system."""
+    return prefix + name if prefix and CURVE_NAME.fullmatch(name) else name
 
 
 HYDRAULICS_KEYS = ("fmu", "force_output", "pedal_input")

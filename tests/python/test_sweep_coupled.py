@@ -107,6 +107,26 @@ def test_the_coupled_sweep_matches_libcosim_case_for_case(system_path, tmp_path)
     assert {r["class"] for r in rows} >= {"sustained groan", "slides"}
 
 
+def test_a_friction_curve_goes_to_brakegroan_and_matches_libcosim(system_path, tmp_path):
+    """A measured falling friction curve (`friction_curve`) in a coupled sweep: its table is
+    set on the BrakeGroan component, as libcosim given the same table as initial values."""
+    spec = {"scenario": {**GRID["scenario"], "beta": 4.5, "tau": 0.2},
+            "friction_curve": [[0.0, 0.5], [0.1, 0.42], [1.0, 0.38]],
+            "sweep": {"tau": [0.2]}}
+    table = Spec.from_dict(spec).parameters
+    assert set(table) >= {"frictionSpeed[1]", "frictionCoefficient[3]"}
+    with_curve = rows_of(spec, tmp_path / "curve", system_path)[0]
+    without = rows_of({k: v for k, v in spec.items() if k != "friction_curve"},
+                      tmp_path / "coulomb", system_path)[0]
+    unpacked = tmp_path / "unpacked"
+    zipfile.ZipFile(system_path).extractall(unpacked)
+    reference = libcosim_run(unpacked, cosine(HOLD, 4.5, 0.2),
+                             {("BrakeGroan", n): x for n, x in table.items()})
+    assert (with_curve["stick_slip_transitions"], with_curve["class"]) == \
+        (reference["stick_slip_transitions"], reference["class"])
+    assert with_curve["stick_slip_transitions"] != without["stick_slip_transitions"]
+
+
 def test_gauss_seidel_feeds_the_force_one_step_sooner(system_path, tmp_path):
     """Gauss-Seidel (hydraulics first, its force at t + h set for the same step) gives BrakeGroan
     each pad force one step before libcosim's order does: every first slip comes one step
