@@ -112,7 +112,8 @@ def main() -> None:
     def pedal(t):
         return HOLD - beta * 0.5 * (1.0 - math.cos(math.pi * min(max(t / tau, 0.0), 1.0)))
 
-    unpacked = pathlib.Path(tempfile.mkdtemp(prefix="coupled-bench-"))
+    scratch = tempfile.TemporaryDirectory(prefix="coupled-bench-")
+    unpacked = pathlib.Path(scratch.name)
     zipfile.ZipFile(args.system).extractall(unpacked)
     times = {k: [] for k in ("coupled", "brake", "hydraulics", "libcosim", "libcosim_stepping",
                              "libcosim_held")}
@@ -127,6 +128,7 @@ def main() -> None:
             times["libcosim"].append(whole)
             times["libcosim_stepping"].append(stepping)
             times["libcosim_held"].append(libcosim_held(unpacked, steps, h))
+    scratch.cleanup()
     ms = {k: median_ms(v) for k, v in times.items()}
     parts = ms["brake"] + ms["hydraulics"]
     result = {"steps": steps, "switches": first["transitions"], "rounds": args.rounds,
