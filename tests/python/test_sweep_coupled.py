@@ -136,6 +136,9 @@ def test_gauss_seidel_feeds_the_force_one_step_sooner(system_path, tmp_path):
                      tmp_path / "seidel", system_path)
     for j, s in zip(jacobi, seidel):
         assert s["first_slip_time"] == pytest.approx(j["first_slip_time"] - STEP, abs=1e-12)
+        # on this grid the switch count and class do not change (docs/coupling.md says so)
+        assert (s["stick_slip_transitions"], s["class"]) == \
+            (j["stick_slip_transitions"], j["class"])
 
 
 def lag_system(tmp_path, fmu_path) -> pathlib.Path:
