@@ -13,7 +13,7 @@ import pathlib
 import xml.etree.ElementTree as ET
 import zipfile
 
-from .fmu import Fmu, FmuError, binary_in
+from .fmu import Fmu, FmuError, binary_in, read_with
 
 SSD = "{http://ssp-standard.org/SSP1/SystemStructureDescription}"
 PAD_FORCE = "brakeNormalForce"      # BrakeGroan's input the hydraulics feed
@@ -64,14 +64,9 @@ class System:
 
     @staticmethod
     def read(path) -> "System":
-        path = pathlib.Path(path)
-        if not path.is_file():
-            raise FmuError(f"{path}: no such system (an SSP archive: the shipped BrakeSystem.ssp, "
-                           "or one `brakegroan system --hydraulics FMU --out X.ssp` writes)")
-        try:
-            return System.from_bytes(path.read_bytes())
-        except FmuError as e:
-            raise FmuError(f"{path}: {e}") from None
+        return read_with(path, "no such system (an SSP archive: the shipped BrakeSystem.ssp, or "
+                         "one `brakegroan system --hydraulics FMU --out X.ssp` writes)",
+                         System.from_bytes)
 
     @staticmethod
     def from_bytes(data: bytes) -> "System":

@@ -84,6 +84,18 @@ def parse_description(xml: bytes) -> Description:
     return Description(root.get("guid"), cs.get("modelIdentifier"), variables)
 
 
+def read_with(path, missing: str, parse):
+    """`parse` of the file's bytes; a missing file is refused with `missing`, and a refusal of
+    `parse` is prefixed with the path."""
+    path = pathlib.Path(path)
+    if not path.is_file():
+        raise FmuError(f"{path}: {missing}")
+    try:
+        return parse(path.read_bytes())
+    except FmuError as e:
+        raise FmuError(f"{path}: {e}") from None
+
+
 @dataclasses.dataclass(frozen=True)
 class Fmu:
     """The FMU's bytes (what travels to Dask workers) and its model description."""
@@ -93,13 +105,8 @@ class Fmu:
 
     @staticmethod
     def read(path) -> "Fmu":
-        path = pathlib.Path(path)
-        if not path.is_file():
-            raise FmuError(f"{path}: no such FMU (build it with `cargo run --release -p packaging`)")
-        try:
-            return Fmu.from_bytes(path.read_bytes())
-        except FmuError as e:
-            raise FmuError(f"{path}: {e}") from None
+        return read_with(path, "no such FMU (build it with `cargo run --release -p packaging`)",
+                         Fmu.from_bytes)
 
     @staticmethod
     def from_bytes(data: bytes) -> "Fmu":
