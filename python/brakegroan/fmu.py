@@ -84,6 +84,18 @@ def parse_description(xml: bytes) -> Description:
     return Description(root.get("guid"), cs.get("modelIdentifier"), variables)
 
 
+def read_with(path, missing: str, parse):
+    """`parse` of the file's bytes; a missing file is refused with `missing`, and a refusal of
+    `parse` is prefixed with the path."""
+    path = pathlib.Path(path)
+    if not path.is_file():
+        raise FmuError(f"{path}: {missing}")
+    try:
+        return parse(path.read_bytes())
+    except FmuError as e:
+        raise FmuError(f"{path}: {e}") from None
+
+
 @dataclasses.dataclass(frozen=True)
 class Fmu:
     """The FMU's bytes (what travels to Dask workers) and its model description."""
@@ -93,13 +105,8 @@ class Fmu:
 
     @staticmethod
     def read(path) -> "Fmu":
-        path = pathlib.Path(path)
-        if not path.is_file():
-            raise FmuError(f"{path}: no such FMU (build it with `cargo run --release -p packaging`)")
-        try:
-            return Fmu.from_bytes(path.read_bytes())
-        except FmuError as e:
-            raise FmuError(f"{path}: {e}") from None
+        return read_with(path, "no such FMU (build it with `cargo run --release -p packaging`)",
+                         Fmu.from_bytes)
 
     @staticmethod
     def from_bytes(data: bytes) -> "Fmu":
@@ -121,6 +128,10 @@ class Fmu:
                                "binaries/") and not n.endswith("/"))) or "no binaries") + ")")
         return Fmu(data, hashlib.sha256(data).hexdigest(), d)
 
+    def extract(self, folder: pathlib.Path) -> None:
+        with zipfile.ZipFile(io.BytesIO(self.data)) as z:
+            z.extractall(folder)
+
 
 _UNZIPPED: dict = {}
 _LOCK = threading.Lock()
@@ -132,13 +143,12 @@ def _remove_unzipped() -> None:
         shutil.rmtree(folder, ignore_errors=True)
 
 
-def unzipped(fmu: Fmu) -> pathlib.Path:
-    """This process's unzipped copy of the FMU (made once per digest)."""
+def unzipped(fmu) -> pathlib.Path:
+    """This process's unzipped copy of the FMU, or of a system's FMUs (made once per digest)."""
     with _LOCK:
         if fmu.digest not in _UNZIPPED:
             folder = pathlib.Path(tempfile.mkdtemp(prefix=f"brakegroan-{fmu.digest[:12]}-"))
-            with zipfile.ZipFile(io.BytesIO(fmu.data)) as z:
-                z.extractall(folder)
+            fmu.extract(folder)
             _UNZIPPED[fmu.digest] = folder
         return _UNZIPPED[fmu.digest]
 
