@@ -63,8 +63,10 @@ elif ((${#files[@]} == 0)); then
     files=("src/physics/*.rs" "src/solver/*.rs")
 fi
 
-# Each mutant is built in a copy of the tree; copying target/ starts that copy warm.
-args=(--copy-target=true --jobs "$jobs" --output "$out")
+# Each mutant is built in a copy of the tree; copying target/ starts that copy warm. The tests
+# run under cargo-nextest, which stops at a mutant's first failing test (cargo test would run
+# the rest, which a wrong equation slows down).
+args=(--copy-target=true --jobs "$jobs" --output "$out" --test-tool nextest)
 for f in "${files[@]}"; do
     args+=(--file "$f")
 done
