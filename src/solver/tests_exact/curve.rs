@@ -339,3 +339,68 @@ fn rates_on_a_sloped_segment_follow_the_friction_torque_of_the_table() {
         "{slip_rate}"
     );
 }
+
+/// The internal pieces bound the phase a piece spans of the fastest motion (`PIECE_PHASE`
+/// radians), so that a switching function turns at most once inside one. A falling segment
+/// adds the rate `rb Fn |b| (1/Jr + 1/Jb)` to the slipping equations: on a steep curve under a
+/// large force that rate, not the vehicle's own modes, sets the piece length. Checked against
+/// the eigenvalues of the slipping equations with the slope (`physics::friction_sloped`).
+#[test]
+fn a_steep_curve_shortens_the_pieces_to_the_rates_its_slope_adds() {
+    use crate::solver::integrator::PIECE_PHASE;
+    let slope = (0.05 - 0.5) / 0.01;
+    let p = with_curve(AT, &[(0.0, 0.5), (0.01, 0.05), (1.0, 0.05)]);
+    let force = 5000.0;
+    let loads = Loads {
+        normal_force: force,
+        drive_torque: 76.8,
+        slope_torque: 0.0,
+    };
+    let sloped = physics::friction_sloped(&physics::slipping_system(&p), p.rb * force * slope);
+    let fastest = physics::eigenvalues(&sloped)
+        .unwrap()
+        .iter()
+        .map(|l| l.norm())
+        .fold(0.0, f64::max);
+    // The slope's rate is what matters here: far beyond the vehicle's own fastest mode.
+    assert!(fastest > 10.0 * physics::spectral_radius(&p), "{fastest}");
+    let mut integrator = Integrator::at_equilibrium(&p, &loads);
+    let h = 1e-2;
+    integrator
+        .step(&LoadRamp::constant(loads), h, &mut |_| {})
+        .unwrap();
+    let (_, pieces, piece) = integrator.division;
+    assert!(
+        piece * fastest <= PIECE_PHASE,
+        "{pieces} pieces of {piece} s"
+    );
+    // ... and no shorter than the bound on that rate needs (within the bound's slack, the
+    // vehicle's own rate added to the slope's).
+    assert!(
+        piece * fastest > 0.5 * PIECE_PHASE,
+        "{pieces} pieces of {piece} s"
+    );
+
+    // A gentle slope, whose rate is half the vehicle's fastest: the pieces are shorter than
+    // Coulomb friction's, for both rates together.
+    let own = physics::spectral_radius(&AT);
+    let gentle = -0.5 * own / (AT.rb * force * (1.0 / AT.jr + 1.0 / AT.jb));
+    let p = with_curve(
+        AT,
+        &[
+            (0.0, 0.5),
+            (0.1, 0.5 + 0.1 * gentle),
+            (1.0, 0.5 + 0.1 * gentle),
+        ],
+    );
+    let mut integrator = Integrator::at_equilibrium(&p, &loads);
+    integrator
+        .step(&LoadRamp::constant(loads), h, &mut |_| {})
+        .unwrap();
+    let (_, _, piece) = integrator.division;
+    let coulomb = PIECE_PHASE / own;
+    assert!(
+        piece < coulomb / 1.4 && piece > coulomb / 1.6,
+        "{piece} against {coulomb}"
+    );
+}
