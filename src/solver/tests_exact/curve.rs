@@ -404,3 +404,53 @@ fn a_steep_curve_shortens_the_pieces_to_the_rates_its_slope_adds() {
         "{piece} against {coulomb}"
     );
 }
+
+/// A friction curve set while slipping (a tunable change between steps) and a motion restored
+/// with a segment its curve does not have (an FMU state of another table): the segment is found
+/// from the slip speed, and the next step is the one an integrator with that curve from the
+/// start takes.
+#[test]
+fn a_curve_set_or_a_state_restored_mid_slip_finds_its_segment() {
+    let points = [(0.0, 0.5), (0.1, 0.45), (0.2, 0.40), (0.5, 0.38)];
+    let curved = with_curve(AT, &points);
+    let loads = Loads {
+        normal_force: 1000.0,
+        drive_torque: 76.8,
+        slope_torque: 0.0,
+    };
+    let mut x = physics::static_equilibrium(&AT, 76.8, 0.0);
+    x[index::ROTOR_SPEED] = x[index::BRAKE_SPEED] + 0.3;
+    let slipping = |segment| Motion {
+        state: x,
+        contact: Contact::Slipping(Direction::Forward),
+        transitions: 0,
+        segment,
+        curve_crossings: 0,
+    };
+    // 0.3 rad/s lies between the points at 0.2 and 0.5: segment 2, counting from 0.
+    let mut reference = Integrator::at_equilibrium(&curved, &loads);
+    reference.set_motion(slipping(2));
+    let mut tuned = Integrator::at_equilibrium(&AT, &loads);
+    tuned.set_motion(slipping(0));
+    tuned.set_friction(&curved);
+    assert_eq!(tuned.motion().segment, 2);
+    let mut restored = Integrator::at_equilibrium(&curved, &loads);
+    restored.set_motion(slipping(7));
+    assert_eq!(restored.motion().segment, 2);
+    let step = |i: &mut Integrator| {
+        i.step(&LoadRamp::constant(loads), 1e-3, &mut |_| {})
+            .unwrap();
+        *i.state()
+    };
+    let expected = step(&mut reference);
+    assert_eq!(step(&mut tuned), expected);
+    assert_eq!(step(&mut restored), expected);
+    // Back to Coulomb friction: the segment is 0 again and the step is Coulomb's.
+    let mut coulomb = Integrator::at_equilibrium(&AT, &loads);
+    coulomb.set_motion(slipping(0));
+    let mut untuned = Integrator::at_equilibrium(&curved, &loads);
+    untuned.set_motion(slipping(2));
+    untuned.set_friction(&AT);
+    assert_eq!(untuned.motion().segment, 0);
+    assert_eq!(step(&mut untuned), step(&mut coulomb));
+}
