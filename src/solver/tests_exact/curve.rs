@@ -366,9 +366,16 @@ fn a_steep_curve_shortens_the_pieces_to_the_rates_its_slope_adds() {
     assert!(fastest > 10.0 * physics::spectral_radius(&p), "{fastest}");
     let mut integrator = Integrator::at_equilibrium(&p, &loads);
     let h = 1e-2;
-    integrator
-        .step(&LoadRamp::constant(loads), h, &mut |_| {})
-        .unwrap();
+    // A step of the same length under a small force first: its division must not be reused.
+    let small = Loads {
+        normal_force: 100.0,
+        ..loads
+    };
+    for loads in [small, loads] {
+        integrator
+            .step(&LoadRamp::constant(loads), h, &mut |_| {})
+            .unwrap();
+    }
     let (_, pieces, piece) = integrator.division;
     assert!(
         piece * fastest <= PIECE_PHASE,
