@@ -18,6 +18,20 @@ fn with_curve(p: Parameters, points: &[(f64, f64)]) -> Parameters {
     p
 }
 
+/// The AT vehicle's static equilibrium under the creep torque with the rotor slipping forward
+/// at `v` over the pad, as a motion in `segment` of the curve.
+fn slipping_forward(v: f64, segment: usize) -> Motion {
+    let mut state = physics::static_equilibrium(&AT, 76.8, 0.0);
+    state[index::ROTOR_SPEED] = state[index::BRAKE_SPEED] + v;
+    Motion {
+        state,
+        contact: Contact::Slipping(Direction::Forward),
+        transitions: 0,
+        segment,
+        curve_crossings: 0,
+    }
+}
+
 /// The AT force step (1200 N to 900 N at 0.05 s under the creep torque), stepped at `h` to
 /// `t_end`: the slip velocity at every 1e-2 s, the stick-slip and curve point counts.
 fn force_step(p: &Parameters, h: f64, t_end: f64, ramped: bool) -> (Vec<f64>, u64, u64) {
@@ -281,8 +295,8 @@ fn a_ramped_force_on_a_falling_curve_does_not_depend_on_the_step() {
 #[test]
 fn rates_on_a_sloped_segment_follow_the_friction_torque_of_the_table() {
     let p = with_curve(AT, &[(0.0, 0.5), (0.05, 0.38), (1.0, 0.30)]);
-    let mut x = physics::static_equilibrium(&AT, 76.8, 0.0);
-    x[index::ROTOR_SPEED] = x[index::BRAKE_SPEED] + 0.3;
+    let motion = slipping_forward(0.3, 1);
+    let x = motion.state;
     let ramp = LoadRamp {
         start: Loads {
             normal_force: 1500.0,
@@ -296,13 +310,7 @@ fn rates_on_a_sloped_segment_follow_the_friction_torque_of_the_table() {
         },
     };
     let mut integrator = Integrator::at_equilibrium(&p, &ramp.start);
-    integrator.set_motion(Motion {
-        state: x,
-        contact: Contact::Slipping(Direction::Forward),
-        transitions: 0,
-        segment: 1,
-        curve_crossings: 0,
-    });
+    integrator.set_motion(motion);
     let (first, second, torque_rate) = integrator.rates(&ramp, 0.0);
 
     let v = slip_velocity(&x);
@@ -425,15 +433,7 @@ fn a_curve_set_or_a_state_restored_mid_slip_finds_its_segment() {
         drive_torque: 76.8,
         slope_torque: 0.0,
     };
-    let mut x = physics::static_equilibrium(&AT, 76.8, 0.0);
-    x[index::ROTOR_SPEED] = x[index::BRAKE_SPEED] + 0.3;
-    let slipping = |segment| Motion {
-        state: x,
-        contact: Contact::Slipping(Direction::Forward),
-        transitions: 0,
-        segment,
-        curve_crossings: 0,
-    };
+    let slipping = |segment| slipping_forward(0.3, segment);
     // 0.3 rad/s lies between the points at 0.2 and 0.5: segment 2, counting from 0.
     let mut reference = Integrator::at_equilibrium(&curved, &loads);
     reference.set_motion(slipping(2));
@@ -460,4 +460,89 @@ fn a_curve_set_or_a_state_restored_mid_slip_finds_its_segment() {
     untuned.set_friction(&AT);
     assert_eq!(untuned.motion().segment, 0);
     assert_eq!(step(&mut untuned), step(&mut coulomb));
+}
+
+/// A held force that changes from step to step on a falling curve, the brake slipping under
+/// each (500 N, 400 N, 450 N: the held-force propagator of each segment is cached for its
+/// force) against the same steps through the ramped path (a force rate of 1e-300 N/s, the
+/// coupled polynomial, no cache).
+#[test]
+fn a_held_force_changed_between_steps_on_a_falling_curve_is_the_ramped_path_s() {
+    let p = with_curve(AT, &[(0.0, 0.5), (0.5, 0.44), (5.0, 0.41), (50.0, 0.38)]);
+    let force = |t: f64| match t {
+        t if t < 0.05 - 1e-12 => 500.0,
+        t if t < 0.1 - 1e-12 => 400.0,
+        _ => 450.0,
+    };
+    let run = |ramped: bool| {
+        let loads = |t: f64| Loads {
+            normal_force: force(t),
+            drive_torque: 76.8,
+            slope_torque: 0.0,
+        };
+        let mut integrator = Integrator::at_equilibrium(&p, &loads(0.0));
+        let h = 1e-3;
+        let mut samples = Vec::new();
+        for k in 0..150 {
+            let t = k as f64 * h;
+            let slope = Loads {
+                normal_force: if ramped { 1e-300 } else { 0.0 },
+                ..Loads::default()
+            };
+            let ramp = LoadRamp {
+                start: loads(t),
+                slope,
+            };
+            integrator.step(&ramp, h, &mut |_| {}).unwrap();
+            samples.push(slip_velocity(integrator.state()));
+        }
+        (samples, integrator.transitions())
+    };
+    let (held, transitions) = run(false);
+    let (ramped, ramped_transitions) = run(true);
+    assert_eq!(transitions, ramped_transitions);
+    // It slips (and sticks again) under each of the three forces.
+    for span in held.chunks(50) {
+        assert!(span.iter().any(|v| *v > 0.01), "{span:?}");
+    }
+    for (a, b) in held.iter().zip(&ramped) {
+        assert!((a - b).abs() <= 1e-10, "{a} vs {b}");
+    }
+}
+
+/// A force ramping up from exactly 0 N while slipping on a falling curve: the first step starts
+/// where the friction torque is zero, but its slope term grows with the force at once. Cut into
+/// ten steps, the same ramp gives the same slip (the solution is exact, so it cannot depend on
+/// where the ramp is cut).
+#[test]
+fn a_force_ramping_from_zero_on_a_falling_curve_does_not_depend_on_the_step() {
+    let p = with_curve(AT, &[(0.0, 0.5), (0.5, 0.3), (1.0, 0.3)]);
+    let start = Loads {
+        normal_force: 0.0,
+        drive_torque: 76.8,
+        slope_torque: 0.0,
+    };
+    let rate = 20_000.0;
+    let run = |steps: usize| {
+        let mut integrator = Integrator::at_equilibrium(&p, &start);
+        integrator.set_motion(slipping_forward(0.2, 0));
+        let h = 1e-3 / steps as f64;
+        for k in 0..steps {
+            let ramp = LoadRamp {
+                start: Loads {
+                    normal_force: rate * k as f64 * h,
+                    ..start
+                },
+                slope: Loads {
+                    normal_force: rate,
+                    ..Loads::default()
+                },
+            };
+            integrator.step(&ramp, h, &mut |_| {}).unwrap();
+        }
+        assert_eq!(integrator.contact(), Contact::Slipping(Direction::Forward));
+        slip_velocity(integrator.state())
+    };
+    let (one, ten) = (run(1), run(10));
+    assert!((one - ten).abs() <= 1e-12, "{one} vs {ten}");
 }
