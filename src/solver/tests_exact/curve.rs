@@ -104,7 +104,7 @@ fn curve_points_are_reported_apart_from_stick_slip() {
     };
     let mut integrator = Integrator::at_equilibrium(&p, &loads);
     integrator.resolve_contact(&loads, &mut |_| {});
-    let mut kinds = Vec::new();
+    let (mut kinds, mut torques) = (Vec::new(), Vec::new());
     let mut saved = None;
     for k in 0..300 {
         if k == 150 {
@@ -112,9 +112,43 @@ fn curve_points_are_reported_apart_from_stick_slip() {
         }
         integrator
             .step(&LoadRamp::constant(loads), 1e-3, &mut |s| {
-                kinds.push(s.kind)
+                kinds.push(s.kind);
+                torques.push(s.torque);
             })
             .unwrap();
+    }
+    // A point's switch reports the kinetic torque there, s rb mu(point) Fn, with the table's
+    // coefficients; a slip rises through the points after a breakaway and falls through them
+    // before it sticks.
+    let coefficients = [0.5, 0.44, 0.41, 0.38];
+    let mut last = None;
+    for (kind, torque) in kinds.iter().zip(&torques) {
+        match *kind {
+            SwitchKind::CurvePoint {
+                point,
+                direction,
+                rising,
+            } => {
+                let expected = direction.sign() * AT.rb * coefficients[point] * 900.0;
+                assert!(
+                    (torque - expected).abs() < 1e-12 * expected.abs(),
+                    "{kind:?}"
+                );
+                if let Some(SwitchKind::Breakaway(_)) = last {
+                    assert!(rising, "the first point after a breakaway: {kind:?}");
+                }
+            }
+            SwitchKind::Stick => {
+                if let Some(SwitchKind::CurvePoint { point, rising, .. }) = last {
+                    assert!(
+                        !rising && point == 1,
+                        "the last point before a stick: {last:?}"
+                    );
+                }
+            }
+            _ => {}
+        }
+        last = Some(*kind);
     }
     let points = kinds.iter().filter(|k| k.is_curve_point()).count() as u64;
     assert_eq!(points, integrator.curve_crossings());
