@@ -375,6 +375,26 @@ fn rates_on_a_sloped_segment_follow_the_friction_torque_of_the_table() {
             expected_second[i]
         );
     }
+    // The outputs at that instant: the friction torque of the table at the slip speed, and the
+    // accelerations of the same equations.
+    let (accelerations, friction) = integrator.accelerations_and_friction(&ramp.start);
+    assert!(
+        (friction - torque).abs() < 1e-12 * torque,
+        "{friction} against {torque}"
+    );
+    let speeds = [
+        index::DRIVE_SPEED,
+        index::ROTOR_SPEED,
+        index::BRAKE_SPEED,
+        index::TIRE_SPEED,
+    ];
+    for (acceleration, i) in accelerations.iter().zip(speeds) {
+        let expected = expected_first[i];
+        assert!(
+            (acceleration - expected).abs() < 1e-9 * (1.0 + expected.abs()),
+            "{i}"
+        );
+    }
     // A falling segment under a falling force: the slope term is not negligible here.
     assert!(
         (1500.0 * b * slip_rate).abs() > 1e-3 * (2000.0 * mu),
