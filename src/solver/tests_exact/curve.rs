@@ -116,6 +116,22 @@ fn curve_points_are_reported_apart_from_stick_slip() {
                 torques.push(s.torque);
             })
             .unwrap();
+        // After every step the segment is the one the slip speed is in: no point was passed
+        // unseen.
+        if let Contact::Slipping(direction) = integrator.contact() {
+            let u = direction.sign() * slip_velocity(integrator.state());
+            let j = integrator.motion().segment;
+            let curve = p.friction_curve();
+            let upper = if j + 1 < curve.points() {
+                curve.speed(j + 1)
+            } else {
+                f64::INFINITY
+            };
+            assert!(
+                u >= curve.speed(j) - 1e-12 && u <= upper + 1e-12,
+                "step {k}: slip speed {u} outside segment {j}"
+            );
+        }
     }
     // A point's switch reports the kinetic torque there, s rb mu(point) Fn, with the table's
     // coefficients; a slip rises through the points after a breakaway and falls through them
