@@ -29,12 +29,12 @@ impl Integrator {
                 let (a, b) = self.curve.segment(self.motion.segment);
                 let kinetic = direction.sign() * p.rb * a;
                 let system = &self.slipping.system;
-                let sloped = super::integrator::sloped(system, p.rb * b * force);
+                let sloped = physics::friction_sloped(system, p.rb * b * force);
                 let zero = physics::LinearSystem {
                     a: nalgebra::SMatrix::zeros(),
                     g: system.g,
                 };
-                let ramp = super::integrator::sloped(&zero, p.rb * b * force_rate);
+                let ramp = physics::friction_sloped(&zero, p.rb * b * force_rate);
                 let v0 = SVector::from([now.drive_torque, now.slope_torque, kinetic * force]);
                 let v1 =
                     SVector::from([rate.drive_torque, rate.slope_torque, kinetic * force_rate]);

@@ -109,21 +109,8 @@ pub(crate) fn curve_watches(curve: &FrictionCurve) -> Vec<[Watch<STATES, SLIP_IN
         .collect()
 }
 
-/// The slipping system matrix with the friction slope `k` (see [`physics::friction_sloped`]).
-pub(crate) fn sloped(
-    system: &LinearSystem<STATES, SLIP_INPUTS>,
-    k: f64,
-) -> SMatrix<f64, STATES, STATES> {
-    physics::friction_sloped(system, k)
-}
-
 /// The sticking event functions: stick holds while `|T_stick| <= rb mu_s Fn`, one function per
 /// sign.
-/// The friction curve of the parameters.
-fn curve_of(parameters: &Parameters) -> FrictionCurve {
-    parameters.friction_curve()
-}
-
 pub(crate) fn breakaway_watch(
     torque: &EventFunction<STICK_STATES, STICK_INPUTS>,
     parameters: &Parameters,
@@ -224,7 +211,7 @@ impl Integrator {
             max_piece: PIECE_PHASE / physics::spectral_radius(parameters),
             division: (f64::NAN, 0, 0.0),
             division_limit: f64::NAN,
-            curve: curve_of(parameters),
+            curve: parameters.friction_curve(),
             curve_watches: Vec::new(),
             curve_dynamics: Vec::new(),
         }
@@ -319,7 +306,7 @@ impl Integrator {
         if (parameters.rb, parameters.mu_s) != (old.rb, old.mu_s) {
             self.breakaway = breakaway_watch(&self.sticking_torque, &self.parameters);
         }
-        let curve = curve_of(&self.parameters);
+        let curve = self.parameters.friction_curve();
         if curve != self.curve {
             self.curve = curve;
             self.rebuild_curve_caches();
@@ -600,7 +587,7 @@ impl Integrator {
                 }
                 _ => {
                     let system = LinearSystem {
-                        a: sloped(&self.slipping.system, rb * b * force),
+                        a: physics::friction_sloped(&self.slipping.system, rb * b * force),
                         g: self.slipping.system.g,
                     };
                     // The first piece at a new force takes the polynomial: an exponential pays
@@ -612,14 +599,14 @@ impl Integrator {
             };
         }
         let system = LinearSystem {
-            a: sloped(&self.slipping.system, rb * b * force),
+            a: physics::friction_sloped(&self.slipping.system, rb * b * force),
             g: self.slipping.system.g,
         };
         let zero = LinearSystem {
             a: SMatrix::zeros(),
             g: self.slipping.system.g,
         };
-        let ramp = sloped(&zero, rb * b * force_rate);
+        let ramp = physics::friction_sloped(&zero, rb * b * force_rate);
         Dynamics::advance_coupled(&system, &ramp, &x, &v0, &v1, length, watch)
     }
 
