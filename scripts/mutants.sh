@@ -10,8 +10,10 @@
 #
 # Options:
 #   --layer        mutate the generic FMI layer (fmi/layer/: the version-independent instance,
-#                  FMU states, both ABIs) and BrakeGroan's side of its model trait (src/model.rs)
-#                  instead, tested with the unit tests and fmi/layer-tests' C-ABI tests
+#                  FMU states, both ABIs) and each model's side of its model trait (src/model.rs,
+#                  models/hydraulic-brake/src/model.rs) instead, in three runs written to
+#                  OUT/layer, OUT/brakegroan-model and OUT/hydraulic-model
+#   --part NAME    with --layer, only that run (layer, brakegroan-model or hydraulic-model)
 #   --re REGEX     only mutants whose description matches (e.g. 'Curvature|lift_off')
 #   --shard K/N    the K-th of N slices of the mutants (K from 0), to spread a full run out
 #   --list         list the mutants and exit, building nothing
@@ -33,10 +35,11 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 
 invocation="$*"
-regex="" diff="" shard="" layer=0 list=0 iterate=0 pytest=0 jobs=1 timeout="" out="." files=()
+part="" regex="" diff="" shard="" layer=0 list=0 iterate=0 pytest=0 jobs=1 timeout="" out="." files=()
 while (($#)); do
     case "$1" in
         --layer) layer=1; shift ;;
+        --part) part="$2"; shift 2 ;;
         --re) regex="$2"; shift 2 ;;
         --timeout) timeout="$2"; shift 2 ;;
         --in-diff) diff="$2"; shift 2 ;;
@@ -57,60 +60,71 @@ if ! command -v cargo-mutants >/dev/null; then
     exit 2
 fi
 
-if ((layer)); then
-    files+=("fmi/layer/src/**/*.rs" "src/model.rs")
-elif ((${#files[@]} == 0)); then
-    files=("src/physics/*.rs" "src/solver/*.rs")
-fi
-
 # Each mutant is built in a copy of the tree; copying target/ starts that copy warm. The tests
 # run under cargo-nextest, which stops at a mutant's first failing test (cargo test would run
 # the rest, which a wrong equation slows down).
-args=(--copy-target=true --jobs "$jobs" --output "$out" --test-tool nextest)
-for f in "${files[@]}"; do
-    args+=(--file "$f")
-done
+common=(--copy-target=true --jobs "$jobs" --test-tool nextest)
 # The tests themselves are not mutated.
-args+=(--exclude "**/tests.rs" --exclude "**/tests_*.rs" --exclude "**/tests_*/**")
-# cargo-mutants (27.1) tests a mutant with its own package's tests unless told otherwise: a
-# mutant of fmi/layer/ runs the layer's unit tests and the C-ABI tests of fmi/layer-tests (a
-# minimal model on the layer), one of src/model.rs BrakeGroan's unit tests too.
-if ((layer)); then
-    args+=(--package fmi-layer --package brakegroan)
-    args+=(--test-package fmi-layer --test-package fmi-layer-tests --test-package brakegroan)
-fi
-[[ -n "$regex" ]] && args+=(--re "$regex")
-[[ -n "$shard" ]] && args+=(--shard "$shard")
-[[ -n "$diff" ]] && args+=(--in-diff "$diff")
-[[ -n "$timeout" ]] && args+=(--minimum-test-timeout "$timeout")
-((iterate)) && args+=(--iterate)
+common+=(--exclude "**/tests.rs" --exclude "**/tests_*.rs" --exclude "**/tests_*/**")
+[[ -n "$regex" ]] && common+=(--re "$regex")
+[[ -n "$shard" ]] && common+=(--shard "$shard")
+[[ -n "$diff" ]] && common+=(--in-diff "$diff")
+[[ -n "$timeout" ]] && common+=(--minimum-test-timeout "$timeout")
+((iterate)) && common+=(--iterate)
 
-if ((list)); then
-    exec cargo mutants --list "${args[@]}"
-fi
-
-# Build and run the unit tests only (-C reaches the build as well as the run), and for the
-# layer the C-ABI tests of its minimal model.
-args+=(--cargo-arg=--lib)
-((layer)) && args+=(--cargo-arg=--test=capabilities)
 test_args=()
 if ((pytest)); then
     # tests/fmu_suite.rs packages the mutated tree's FMU and runs pytest against it; it is
     # ignored in ordinary runs.
     python="$(scripts/python-env.sh | tail -n 1)"
     export BRAKEGROAN_PYTHON="$python"
-    args+=(--cargo-arg=--test --cargo-arg=fmu_suite)
     test_args+=(-- --include-ignored)
 fi
 
-mkdir -p "$out"
+# One cargo-mutants run: its output directory, then its own arguments.
 status=0
-cargo mutants "${args[@]}" ${test_args[@]+-- "${test_args[@]}"} || status=$?
-# cargo-mutants exits 2 when mutants were missed, 3 on timeouts: the counts say which.
-summary="$out/mutants.out"
-echo "== scripts/mutants.sh $invocation"
-for kind in caught missed unviable timeout; do
-    printf '%-9s %s\n' "$kind" "$( (grep -c . "$summary/$kind.txt" 2>/dev/null) || echo 0)"
-done
-echo "(lists in $summary/{caught,missed,unviable,timeout}.txt)"
+run() {
+    local dir="$1"
+    shift
+    [[ -n "$part" && "$(basename "$dir")" != "$part" ]] && return
+    local args=("${common[@]}" --output "$dir" "$@")
+    if ((list)); then
+        cargo mutants --list "${args[@]}"
+        return
+    fi
+    mkdir -p "$dir"
+    local s=0
+    cargo mutants "${args[@]}" ${test_args[@]+-- "${test_args[@]}"} || s=$?
+    # cargo-mutants exits 2 when mutants were missed, 3 on timeouts: the counts say which.
+    ((s > status)) && status=$s
+    echo "== scripts/mutants.sh $invocation: $dir/mutants.out"
+    for kind in caught missed unviable timeout; do
+        printf '%-9s %s\n' "$kind" "$( (grep -c . "$dir/mutants.out/$kind.txt" 2>/dev/null) || echo 0)"
+    done
+}
+
+# With --pytest, each mutant of the model crate also runs tests/fmu_suite.rs.
+model_tests=(--cargo-arg=--lib)
+((pytest)) && model_tests+=(--cargo-arg=--test --cargo-arg=fmu_suite)
+
+if ((layer)); then
+    # cargo-mutants (27.1) tests a mutant with its own package's tests unless told otherwise.
+    # The layer's mutants run the layer's unit tests and every test of fmi/layer-tests (its
+    # C-ABI suite over a minimal model); each model's side of the trait runs that model's tests
+    # (BrakeGroan's unit tests; all of HydraulicBrake's, most of them through the C ABI).
+    run "$out/layer" --file "fmi/layer/src/**/*.rs" --package fmi-layer \
+        --test-package fmi-layer --test-package fmi-layer-tests
+    run "$out/brakegroan-model" --file src/model.rs --package brakegroan "${model_tests[@]}"
+    run "$out/hydraulic-model" --file models/hydraulic-brake/src/model.rs \
+        --package hydraulic-brake
+else
+    ((${#files[@]} == 0)) && files=("src/physics/*.rs" "src/solver/*.rs")
+    file_args=()
+    for f in "${files[@]}"; do
+        file_args+=(--file "$f")
+    done
+    # The physics and solver run the unit tests only (-C reaches the build as well as the run).
+    run "$out" "${file_args[@]}" "${model_tests[@]}"
+fi
+((list)) || echo "(lists in each directory's mutants.out/{caught,missed,unviable,timeout}.txt)"
 exit "$status"

@@ -2,8 +2,14 @@
 //! `y' = gain u`, one input, one parameter, one output. Its modelDescription declares none of the
 //! optional capabilities (no FMU states, no input interpolation, no output derivatives), so
 //! every capability the layer refuses by default is refused here; the [`StatesOnly`] flavour
-//! declares FMU states without serialization, the one combination between. `tests/` drive it
-//! as an importer would.
+//! declares FMU states without serialization, the one combination between, and [`Full`] both.
+//! Each flavour has its own static description, so to the layer the three are three models, as
+//! two FMUs in one process are. `tests/` drive it as an importer would.
+//!
+//! Two behaviours exist for the layer's tests: each time `y` passes a whole number inside a
+//! step the model reports a discrete event at that instant (with a logEvents line), which
+//! drives FMI 3.0's intermediate update, early return and event mode; and an input of exactly
+//! [`PANIC_INPUT`] makes its step panic, to show that a panic in a model stays in the FMU.
 
 #![forbid(unsafe_code)]
 
@@ -45,6 +51,48 @@ impl Flavour for StatesOnly {
     fn description() -> &'static ModelDescription {
         &STATES_ONLY
     }
+}
+
+/// The XML with `canGetAndSetFMUstate="true"` and `canSerializeFMUstate="true"`.
+pub struct Full;
+
+static FULL: ModelDescription = ModelDescription {
+    capabilities: Capabilities {
+        can_get_and_set_fmu_state: true,
+        can_serialize_fmu_state: true,
+        ..md::DESCRIPTION.capabilities
+    },
+    ..md::DESCRIPTION
+};
+
+impl Flavour for Full {
+    fn description() -> &'static ModelDescription {
+        &FULL
+    }
+}
+
+/// The input value that makes a step panic.
+pub const PANIC_INPUT: f64 = -13.0;
+
+/// The times in `(now, now + h]` at which `y`, starting at `y0` and growing at `rate`, passes a
+/// whole number, with that number.
+pub fn crossings(y0: f64, rate: f64, now: f64, h: f64) -> Vec<(f64, f64)> {
+    let y1 = y0 + rate * h;
+    let mut out = Vec::new();
+    if rate == 0.0 {
+        return out;
+    }
+    // The first whole number strictly beyond y0 in the direction of motion, up to y1.
+    let mut k = if rate > 0.0 {
+        y0.floor() + 1.0
+    } else {
+        y0.ceil() - 1.0
+    };
+    while (rate > 0.0 && k <= y1) || (rate < 0.0 && k >= y1) {
+        out.push((now + (k - y0) / rate, k));
+        k += rate.signum();
+    }
+    out
 }
 
 /// One instance: what was set and the output.
@@ -95,12 +143,21 @@ impl<F: Flavour> Model for Accumulator<F> {
 
     fn do_step(
         &mut self,
-        _: f64,
+        now: f64,
         h: f64,
         _: &[f64],
-        _: &mut dyn EventSink,
+        events: &mut dyn EventSink,
     ) -> Result<(), StepError> {
-        self.outputs.y += self.parameters.gain * self.inputs.u * h;
+        assert!(self.inputs.u != PANIC_INPUT, "the test model's step panics");
+        let rate = self.parameters.gain * self.inputs.u;
+        // The step always completes: the layer rewinds for an early return.
+        for (time, k) in crossings(self.outputs.y, rate, now, h) {
+            if events.logging() {
+                events.log(&format!("y passes {k} at t = {time}"));
+            }
+            events.event(time);
+        }
+        self.outputs.y += rate * h;
         Ok(())
     }
 

@@ -27,6 +27,8 @@ pub struct Importer {
     /// An instance to call from inside the callback (a forbidden re-entrant call: it reads
     /// `time`), and the status that call got.
     pub reenter: Mutex<Option<(usize, c_int)>>,
+    /// Run at each update, after it was recorded: whatever the test calls from inside.
+    pub inside: Mutex<Option<Box<dyn FnMut() + Send>>>,
 }
 
 impl Importer {
@@ -36,6 +38,7 @@ impl Importer {
             updates: Mutex::new(Vec::new()),
             answer: Mutex::new(answer),
             reenter: Mutex::new(None),
+            inside: Mutex::new(None),
         }
     }
 }
@@ -89,6 +92,12 @@ unsafe extern "C" fn intermediate_update<M: Model>(
             let mut value = 0.0;
             let vr = TIME_VALUE_REFERENCE;
             *status = f3::fmi3GetFloat64::<M>(*c as Fmi3Instance, &vr, 1, &mut value, 1);
+        }
+        // Taken out while it runs: a call it makes may log through this importer.
+        let inside = importer.inside.lock().unwrap().take();
+        if let Some(mut inside) = inside {
+            inside();
+            *importer.inside.lock().unwrap() = Some(inside);
         }
         if *importer.answer.lock().unwrap() == Answer::ReturnEarly {
             *early_return_requested = 1;
