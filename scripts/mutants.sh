@@ -16,6 +16,7 @@
 #   --part NAME    with --layer, only that run (layer, brakegroan-model or hydraulic-model)
 #   --re REGEX     only mutants whose description matches (e.g. 'Curvature|lift_off')
 #   --shard K/N    the K-th of N slices of the mutants (K from 0), to spread a full run out
+#   --shuffle      test the mutants in random order (a run stopped early is a random sample)
 #   --list         list the mutants and exit, building nothing
 #   --iterate      test again only what the last run in --out did not catch (after new tests)
 #   --in-diff FILE only mutants on lines a diff adds (`git diff OLD -- src/physics src/solver
@@ -35,7 +36,7 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$root"
 
 invocation="$*"
-part="" regex="" diff="" shard="" layer=0 list=0 iterate=0 pytest=0 jobs=1 timeout="" out="." files=()
+part="" regex="" diff="" shard="" shuffle=0 layer=0 list=0 iterate=0 pytest=0 jobs=1 timeout="" out="." files=()
 while (($#)); do
     case "$1" in
         --layer) layer=1; shift ;;
@@ -45,6 +46,7 @@ while (($#)); do
         --in-diff) diff="$2"; shift 2 ;;
         --shard) shard="$2"; shift 2 ;;
         --list) list=1; shift ;;
+        --shuffle) shuffle=1; shift ;;
         --iterate) iterate=1; shift ;;
         --pytest) pytest=1; shift ;;
         --jobs) jobs="$2"; shift 2 ;;
@@ -71,6 +73,7 @@ common+=(--exclude "**/tests.rs" --exclude "**/tests_*.rs" --exclude "**/tests_*
 [[ -n "$diff" ]] && common+=(--in-diff "$diff")
 [[ -n "$timeout" ]] && common+=(--minimum-test-timeout "$timeout")
 ((iterate)) && common+=(--iterate)
+((shuffle)) && common+=(--shuffle)
 
 test_args=()
 if ((pytest)); then
