@@ -140,6 +140,9 @@ pub struct Instance<M: Model> {
     filter: LogFilter,
     /// First time derivatives of the Real inputs over the next step, by input slot.
     input_slopes: Box<[f64]>,
+    /// Some input slope is not 0: only then can a new input value end one (a flag, so that a
+    /// `SetReal` without derivatives does not scan the slopes).
+    sloped: bool,
     start_time: f64,
     stop_time: Option<f64>,
     clock: Clock,
@@ -156,6 +159,7 @@ impl<M: Model> Instance<M> {
             logger,
             filter: LogFilter::new(logging_on),
             input_slopes: d.real_inputs().map(|_| 0.0).collect(),
+            sloped: false,
             start_time: d.default_experiment.start_time,
             stop_time: None,
             clock: Clock::at(d.default_experiment.start_time),
@@ -438,24 +442,26 @@ impl<M: Model> Instance<M> {
     /// Sets Real inputs and parameters. All or nothing: a refused value leaves every stored
     /// value as it was.
     pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
-        let call = self.api.set_real;
         let d = self.description();
         let started = self.phase.started();
         let mut parameters = false;
         for (&vr, &value) in vrs.iter().zip(values) {
             let Some(variable) = d.variable(vr).filter(|v| v.kind == VariableKind::Real) else {
-                return self.refuse(call, &format!("no Real variable has value reference {vr}"));
+                return self.refuse(
+                    self.api.set_real,
+                    &format!("no Real variable has value reference {vr}"),
+                );
             };
             match (variable.causality, variable.variability) {
                 (Causality::Output, _) => {
                     return self.refuse(
-                        call,
+                        self.api.set_real,
                         &format!("{} is an output and cannot be set", variable.name),
                     );
                 }
                 (Causality::Parameter, Variability::Fixed) if started => {
                     return self.refuse(
-                        call,
+                        self.api.set_real,
                         &format!(
                             "{} is a fixed parameter: set it before {}ExitInitializationMode",
                             variable.name, self.api.prefix
@@ -467,7 +473,7 @@ impl<M: Model> Instance<M> {
             }
             if !value.is_finite() {
                 return self.refuse(
-                    call,
+                    self.api.set_real,
                     &format!("{} = {value} is not finite; value unchanged", variable.name),
                 );
             }
@@ -486,11 +492,11 @@ impl<M: Model> Instance<M> {
                 self.log(
                     Status::Warning,
                     Category::StatusWarning,
-                    &format!("{}{call}: {warning}", self.api.prefix),
+                    &format!("{}{}: {warning}", self.api.prefix, self.api.set_real),
                 );
                 Status::Warning
             }
-            Err(e) => return self.refuse(call, &format!("{e}; values unchanged")),
+            Err(e) => return self.refuse(self.api.set_real, &format!("{e}; values unchanged")),
         };
         self.end_slopes_of(&vrs[..n]);
         status
@@ -502,7 +508,7 @@ impl<M: Model> Instance<M> {
     /// that follow until the input or its derivative is set again.
     #[inline]
     fn end_slopes_of(&mut self, vrs: &[u32]) {
-        if self.input_slopes.iter().all(|&s| s == 0.0) {
+        if !self.sloped {
             return;
         }
         let d = self.description();
@@ -514,9 +520,14 @@ impl<M: Model> Instance<M> {
                 *slope = 0.0;
             }
         }
+        self.note_slopes();
         if changed {
             self.model.input_derivatives_changed();
         }
+    }
+
+    fn note_slopes(&mut self) {
+        self.sloped = self.input_slopes.iter().any(|&s| s != 0.0);
     }
 
     /// Advances from `t` by `h`.
@@ -654,6 +665,7 @@ impl<M: Model> Instance<M> {
                 self.input_slopes[variable.slot as usize] = value;
             }
         }
+        self.note_slopes();
         self.model.input_derivatives_changed();
         Status::Ok
     }
@@ -776,6 +788,7 @@ impl<M: Model> Instance<M> {
                 self.input_slopes[v.slot as usize] = slope;
             }
         }
+        self.note_slopes();
         self.phase = state.phase;
         self.start_time = state.start_time;
         self.stop_time = state.stop_time;
