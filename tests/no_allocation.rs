@@ -148,3 +148,55 @@ fn instance_and_integrator_sizes() {
     assert!(integrator <= instance, "{integrator} > {instance}");
     assert!(instance < 16 * 1024, "{instance} bytes");
 }
+
+/// The same steady state through the FMI 3.0 C ABI (`fmi_layer::fmi3`, what the FMI 3.0
+/// library exports), as three kinds of master drive it: without callbacks; with an
+/// `intermediateUpdate` callback told of every switch; and with early return allowed but never
+/// asked for (the FMU then keeps the step's start to rewind to). None allocates once warm.
+#[test]
+fn fmi3_steady_state_steps_do_not_allocate() {
+    use fmi_layer::fmi3 as f3;
+    use fmi_test_support::fmi3::{Answer, Fmu3};
+    type M = brakegroan::model::BrakeGroanModel;
+    for (early_return_allowed, answer) in [
+        (false, None),
+        (false, Some(Answer::Continue)),
+        (true, Some(Answer::Continue)),
+    ] {
+        let fmu = Fmu3::<M>::running(&[paper_force(0.0), 76.8, 0.0], early_return_allowed, answer);
+        // The test's importer records each update: room for them, so that it allocates nothing.
+        fmu.importer.updates.lock().unwrap().reserve(100_000);
+        let h = 1e-4;
+        let mut outputs = [0.0; REAL_OUTPUTS.len()];
+        let mut step = |k: u64| unsafe {
+            let t = k as f64 * h;
+            let force = paper_force(t);
+            assert_eq!(f3::fmi3SetFloat64::<M>(fmu.c, &FORCE, 1, &force, 1), 0);
+            let done = fmu.step(t, h);
+            assert_eq!((done.status, done.early_return), (0, false));
+            let n = REAL_OUTPUTS.len();
+            let status =
+                f3::fmi3GetFloat64::<M>(fmu.c, REAL_OUTPUTS.as_ptr(), n, outputs.as_mut_ptr(), n);
+            assert_eq!(status, 0);
+        };
+        for k in 0..20_000 {
+            step(k);
+        }
+        let updates = fmu.updates().len();
+        let allocations = allocations_in(|| {
+            for k in 20_000..40_000 {
+                step(k);
+            }
+        });
+        let switches = fmu.updates().len() - updates;
+        assert!(
+            answer.is_none() || switches > 100,
+            "the steady state switches: {switches}"
+        );
+        assert_eq!(
+            allocations, 0,
+            "{allocations} heap allocations in 20000 FMI 3.0 steps (early return allowed: \
+             {early_return_allowed}, callback: {answer:?}, {switches} updates)"
+        );
+    }
+}

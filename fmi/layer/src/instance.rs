@@ -732,31 +732,50 @@ impl<M: Model> Instance<M> {
 
     /// `GetFMUstate`: everything that evolves or was set.
     pub fn snapshot(&self) -> FmuState<M::Payload> {
+        let mut reals = Vec::with_capacity(self.description().settable_reals().count());
+        self.settable_reals_into(&mut reals);
         FmuState {
             phase: self.phase,
             start_time: self.start_time,
             stop_time: self.stop_time,
-            clock: (
-                self.clock.base,
-                self.clock.step,
-                self.clock.steps,
-                self.clock.summed,
-            ),
-            reals: self
-                .description()
-                .settable_reals()
-                .map(|v| {
-                    let value = self.model.real(v.value_reference).unwrap_or(0.0);
-                    let slope = if v.causality == Causality::Input {
-                        self.input_slopes[v.slot as usize]
-                    } else {
-                        0.0
-                    };
-                    (v.value_reference, value, slope)
-                })
-                .collect(),
+            clock: self.clock_fields(),
+            reals,
             payload: self.model.payload(),
         }
+    }
+
+    /// [`Instance::snapshot`] into `into`, reusing its storage: a step that may have to rewind
+    /// takes one every time, without allocating once `into` holds one.
+    pub fn snapshot_into(&self, into: &mut Option<FmuState<M::Payload>>) {
+        let Some(state) = into else {
+            *into = Some(self.snapshot());
+            return;
+        };
+        state.phase = self.phase;
+        state.start_time = self.start_time;
+        state.stop_time = self.stop_time;
+        state.clock = self.clock_fields();
+        self.settable_reals_into(&mut state.reals);
+        state.payload = self.model.payload();
+    }
+
+    fn clock_fields(&self) -> (f64, f64, u64, f64) {
+        let c = &self.clock;
+        (c.base, c.step, c.steps, c.summed)
+    }
+
+    /// Every settable Real as (value reference, value, first time derivative), into `reals`.
+    fn settable_reals_into(&self, reals: &mut Vec<(u32, f64, f64)>) {
+        reals.clear();
+        reals.extend(self.description().settable_reals().map(|v| {
+            let value = self.model.real(v.value_reference).unwrap_or(0.0);
+            let slope = if v.causality == Causality::Input {
+                self.input_slopes[v.slot as usize]
+            } else {
+                0.0
+            };
+            (v.value_reference, value, slope)
+        }));
     }
 
     /// `SetFMUstate`: back to a snapshot of this model (checked when it was read).

@@ -78,26 +78,27 @@ impl Logger for CallbackLogger {
     }
 }
 
-/// FMI 3.0's part of a component: the importer's choices at instantiation, event mode and the
-/// intermediate-update callback.
-pub(crate) struct Fmi3 {
+/// FMI 3.0's part of a component: the importer's choices at instantiation, event mode, the
+/// intermediate-update callback, and what its steps reuse (`P`: the model's state payload).
+pub(crate) struct Fmi3<P> {
     event_mode_used: bool,
     early_return_allowed: bool,
     event_mode: bool,
     intermediate_update: Option<IntermediateUpdateCallback>,
     environment: Fmi3InstanceEnvironment,
+    scratch: step::Scratch<P>,
 }
 
 // The environment pointer is the importer's, handed back untouched.
-unsafe impl Send for Fmi3 {}
+unsafe impl<P: Send> Send for Fmi3<P> {}
 
-impl guard::Abi for Fmi3 {
+impl<P: Send + 'static> guard::Abi for Fmi3<P> {
     const MAGIC: u64 = 0x4247_464d_4933_4353;
     const PREFIX: &'static str = "fmi3";
     const FMU_STATE_FLAGS: [&'static str; 2] = ["canGetAndSetFMUState", "canSerializeFMUState"];
 }
 
-type Component<M> = guard::Parts<M, Fmi3>;
+type Component<M> = guard::Parts<M, Fmi3<<M as Model>::Payload>>;
 
 fn state_of<M: Model>(component: &Component<M>) -> State {
     State::of(component.instance.phase(), component.abi.event_mode)
@@ -112,7 +113,7 @@ unsafe fn with_component<M: Model>(
     body: impl FnOnce(&mut Component<M>) -> Status,
 ) -> Fmi3Status {
     let status = unsafe {
-        guard::call::<M, Fmi3>(
+        guard::call::<M, Fmi3<M::Payload>>(
             c,
             name,
             needs(call),
@@ -216,7 +217,7 @@ pub unsafe fn fmi3InstantiateCoSimulation<M: Model>(
             }),
             token: (unsafe { text(instantiation_token) }, "instantiationToken"),
         };
-        guard::make::<M, Fmi3>(
+        guard::make::<M, Fmi3<M::Payload>>(
             &NAMES,
             (logger, guard),
             logging_on != FALSE,
@@ -227,6 +228,7 @@ pub unsafe fn fmi3InstantiateCoSimulation<M: Model>(
                 event_mode: false,
                 intermediate_update,
                 environment,
+                scratch: step::Scratch::default(),
             },
         )
     })
@@ -280,7 +282,7 @@ pub unsafe fn fmi3InstantiateScheduledExecution<M: Model>(
 /// Frees the instance; from inside a call on it (the importer's logger or intermediate-update
 /// callback) the free is deferred until that call returns.
 pub unsafe fn fmi3FreeInstance<M: Model>(c: Fmi3Instance) {
-    unsafe { guard::free::<M, Fmi3>(c, "FreeInstance") }
+    unsafe { guard::free::<M, Fmi3<M::Payload>>(c, "FreeInstance") }
 }
 
 pub unsafe fn fmi3SetDebugLogging<M: Model>(
@@ -817,8 +819,9 @@ pub unsafe fn fmi3DoStep<M: Model>(
                 early_return_allowed,
                 intermediate_update,
                 environment,
+                scratch,
                 ..
-            } = &component.abi;
+            } = &mut component.abi;
             let (t, h) = (current_communication_point, communication_step_size);
             let before = instance.time();
             // Rewinding needs FMU states; without them the FMU never returns early.
@@ -855,7 +858,14 @@ pub unsafe fn fmi3DoStep<M: Model>(
                         early_return_time,
                     }
                 };
-                step::step(instance, t, h, &mut ask, can_stop, *event_mode_used)
+                step::step(
+                    instance,
+                    t,
+                    h,
+                    &mut ask,
+                    scratch,
+                    (can_stop, *event_mode_used),
+                )
             };
             *event_handling_needed = if outcome.at_event && *event_mode_used {
                 TRUE

@@ -9,6 +9,7 @@
 use crate::instance::Instance;
 use crate::log::{Category, LogFilter, Status};
 use crate::model::{EventSink, Flow, Model};
+use crate::state::FmuState;
 
 /// How far from an event the shortened step may end (seconds): the step is lengthened by
 /// doubling ulps until the solver takes the event, at most this much (the clock's rounding of
@@ -32,6 +33,25 @@ pub struct Outcome {
     pub at_event: bool,
 }
 
+/// What the steps of one instance reuse, so that a master stepping on with callbacks and early
+/// return allowed allocates nothing per step once warm: the step's start (to rewind to), and
+/// the lists of its events and event lines.
+pub(crate) struct Scratch<P> {
+    start: Option<FmuState<P>>,
+    lines: Vec<(Option<&'static str>, String)>,
+    events: Vec<(f64, usize)>,
+}
+
+impl<P> Default for Scratch<P> {
+    fn default() -> Self {
+        Scratch {
+            start: None,
+            lines: Vec::new(),
+            events: Vec::new(),
+        }
+    }
+}
+
 /// The first pass: every event to the importer until one stops the step; event lines kept
 /// back, so that those after the stop are never shown.
 struct Reporting<'a> {
@@ -46,9 +66,9 @@ struct Reporting<'a> {
     filter: LogFilter,
     declared: &'static [(&'static str, &'static str)],
     /// The lines, each with its category (`None`: logEvents).
-    lines: Vec<(Option<&'static str>, String)>,
+    lines: &'a mut Vec<(Option<&'static str>, String)>,
     /// Each event's time and the number of lines before it.
-    events: Vec<(f64, usize)>,
+    events: &'a mut Vec<(f64, usize)>,
     /// The event the importer stopped at and the time to return at.
     stop: Option<(usize, f64)>,
 }
@@ -112,16 +132,25 @@ impl EventSink for Counting {
 
 /// Steps `instance` from `t` by `h`, asking the importer at each event through `ask`.
 /// `can_stop`: early return allowed (it needs FMU states); `stop_at_every_event`: event mode.
-pub fn step<M: Model>(
+pub(crate) fn step<M: Model>(
     instance: &mut Instance<M>,
     t: f64,
     h: f64,
     ask: &mut dyn FnMut(f64) -> Answer,
-    can_stop: bool,
-    stop_at_every_event: bool,
+    scratch: &mut Scratch<M::Payload>,
+    (can_stop, stop_at_every_event): (bool, bool),
 ) -> Outcome {
     let start_time = instance.time();
-    let start = can_stop.then(|| instance.snapshot());
+    if can_stop {
+        instance.snapshot_into(&mut scratch.start);
+    }
+    let Scratch {
+        start,
+        lines,
+        events,
+    } = scratch;
+    lines.clear();
+    events.clear();
     let mut reporting = Reporting {
         ask,
         can_stop,
@@ -130,17 +159,12 @@ pub fn step<M: Model>(
         logging: instance.logs_events(),
         filter: instance.log_filter(),
         declared: M::description().log_categories,
-        lines: Vec::new(),
-        events: Vec::new(),
+        lines,
+        events,
         stop: None,
     };
     let status = instance.do_step_into(t, h, &mut reporting);
-    let Reporting {
-        lines,
-        events,
-        stop,
-        ..
-    } = reporting;
+    let stop = reporting.stop;
     // Events at the stop's instant are all taken (several switches can share one instant).
     let taken = match stop {
         Some((k, at)) if at == events[k].0 => {
@@ -161,11 +185,13 @@ pub fn step<M: Model>(
         early_return: false,
         at_event: false,
     };
-    let (Some((_, at)), Some(start), true) = (stop, start, status <= Status::Warning) else {
+    let (Some((_, at)), Some(start), true) =
+        (stop, start.as_ref(), can_stop && status <= Status::Warning)
+    else {
         return full;
     };
     let end = instance.snapshot();
-    match rewind(instance, &start, start_time, at, &events[..taken]) {
+    match rewind(instance, start, start_time, at, &events[..taken]) {
         Ok(()) => Outcome {
             status,
             early_return: true,
