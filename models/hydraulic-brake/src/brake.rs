@@ -62,6 +62,14 @@ pub struct HydraulicBrake {
     pedal_force: f64,
 }
 
+/// The solver steps one call of [`HydraulicBrake::step`] may take, shared by its spans.
+struct Budget {
+    /// the step's whole budget ([`MAX_SOLVER_STEPS`] in every FMU step)
+    max: u32,
+    /// what its spans have not taken yet
+    left: u32,
+}
+
 /// The ODE over one step, time counted from the step's start.
 struct TravelOde<'a> {
     hydraulics: &'a Hydraulics,
@@ -84,10 +92,11 @@ fn held((start, slope): (f64, f64), t: f64) -> bool {
     slope == 0.0 || (slope < 0.0 && pedal_force_at(start, slope, t) == 0.0)
 }
 
-/// The refusal of a step whose work would exceed [`MAX_SOLVER_STEPS`].
-fn too_stiff(at: f64) -> Error {
+/// The refusal of a step whose work would exceed its budget of `max_steps` solver steps
+/// ([`MAX_SOLVER_STEPS`] in every FMU step).
+fn too_stiff(max_steps: u32, at: f64) -> Error {
     Error::Integration(format!(
-        "the step needs more than {MAX_SOLVER_STEPS} solver steps (reached t = {at:e} s into \
+        "the step needs more than {max_steps} solver steps (reached t = {at:e} s into \
          it): the line's time constant is too short for a step this long; retry with a \
          shorter step"
     ))
@@ -171,6 +180,18 @@ impl HydraulicBrake {
         pedal_force_slope: f64,
         h: f64,
     ) -> Result<(), Error> {
+        self.step_within(pedal_force_start, pedal_force_slope, h, MAX_SOLVER_STEPS)
+    }
+
+    /// [`HydraulicBrake::step`] in at most `max_steps` solver steps (accepted and rejected,
+    /// over all of the step's spans), refused beyond them.
+    fn step_within(
+        &mut self,
+        pedal_force_start: f64,
+        pedal_force_slope: f64,
+        h: f64,
+        max_steps: u32,
+    ) -> Result<(), Error> {
         check_pedal_force("pedalForce", pedal_force_start)?;
         check_finite("der(pedalForce)", pedal_force_slope, "finite")?;
         if !(h.is_finite() && (0.0..=MAX_STEP_SIZE).contains(&h)) {
@@ -201,7 +222,10 @@ impl HydraulicBrake {
         kinks.sort_by(f64::total_cmp);
         let mut volume = self.volume;
         let mut t0 = 0.0;
-        let mut budget = MAX_SOLVER_STEPS;
+        let mut budget = Budget {
+            max: max_steps,
+            left: max_steps,
+        };
         let ramp = (pedal_force_start, pedal_force_slope);
         for t_end in kinks {
             if t_end <= t0 {
@@ -284,13 +308,14 @@ impl HydraulicBrake {
     }
 
     /// One Dormand-Prince run from `t0` to `t1` (times from the step's start) under the pedal
-    /// ramp (start, slope), taking at most `budget` solver steps and counting them off it.
+    /// ramp (start, slope), taking at most the solver steps left in `budget` and counting them
+    /// off it.
     fn solve(
         &self,
         (pedal_force_start, pedal_force_slope): (f64, f64),
         (t0, t1): (f64, f64),
         volume: f64,
-        budget: &mut u32,
+        Budget { max, left: budget }: &mut Budget,
     ) -> Result<f64, Error> {
         let ode = TravelOde {
             hydraulics: &self.hydraulics,
@@ -298,7 +323,7 @@ impl HydraulicBrake {
             pedal_force_slope,
         };
         if *budget == 0 {
-            return Err(too_stiff(t0));
+            return Err(too_stiff(*max, t0));
         }
         if t1 - t0 < MIN_SOLVE_SPAN {
             *budget -= 1;
@@ -315,7 +340,7 @@ impl HydraulicBrake {
             *budget,
         )
         .map_err(|e| match e {
-            Failure::TooManySteps { t, .. } => too_stiff(t),
+            Failure::TooManySteps { t, .. } => too_stiff(*max, t),
             e @ Failure::StepSizeUnderflow { .. } => Error::Integration(e.to_string()),
         })?;
         *budget -= run.steps();
@@ -457,5 +482,121 @@ pub fn pedal_force_for_normal_force(
         } else {
             high = mid;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The brake at rest under `pedal` N on a valid line 2 cm wide (3 mm by default): the
+    /// line's time constant is ~2000 times shorter, microseconds, so that the explicit method's
+    /// steps are set by its stability and a ramp needs thousands of them, rejections among them.
+    fn on_a_fast_line(pedal: f64) -> HydraulicBrake {
+        let p = Parameters {
+            line_diameter: 0.02,
+            ..Parameters::default()
+        };
+        HydraulicBrake::at_equilibrium(&p, pedal).unwrap()
+    }
+
+    /// One Dormand-Prince run of the step's equation under the pedal ramp `start + slope t`
+    /// from (`t0`, `volume`) to `t1` at the step's tolerances, with an ample budget: the end
+    /// volume, and the run's steps counted from the evaluations of the right-hand side (two to
+    /// start, then six a step, accepted or rejected) and the rejected ones among them.
+    fn counted_run(
+        brake: &HydraulicBrake,
+        (start, slope): (f64, f64),
+        (t0, t1): (f64, f64),
+        volume: f64,
+    ) -> (f64, u32, u32) {
+        let h = &brake.hydraulics;
+        let mut evaluations = 0u32;
+        let rate = |t: f64, v: &[f64; 1]| {
+            evaluations += 1;
+            [h.volume_rate(
+                h.master_cylinder_pressure((start + slope * t).max(0.0)),
+                v[0],
+            )]
+        };
+        let run = dopri5::integrate(rate, (t0, t1), [volume], TOLERANCES, u32::MAX).unwrap();
+        assert_eq!((evaluations - 2) % 6, 0, "{evaluations}");
+        let steps = (evaluations - 2) / 6;
+        (run.y[0], steps, steps - run.accepted)
+    }
+
+    fn refused_for_more_than(result: Result<(), Error>, max_steps: u32) {
+        let expected = format!("more than {max_steps} solver steps");
+        match result {
+            Err(Error::Integration(message)) if message.contains(&expected) => {}
+            other => panic!("expected a refusal for {expected}, got {other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_span_may_take_its_accepted_and_rejected_steps_and_no_more() {
+        // One span: a ramp from 100 N at 200 N/s for MAX_SOLVE_SPAN, clear of the kinks (the
+        // response force 20 N, the run-out 270 N).
+        let start = on_a_fast_line(100.0);
+        let ramp = (100.0, 200.0);
+        let (volume, steps, rejected) =
+            counted_run(&start, ramp, (0.0, MAX_SOLVE_SPAN), start.volume);
+        assert!(
+            steps > 1000 && rejected > 0,
+            "{steps} steps, {rejected} rejected"
+        );
+        let mut brake = start.clone();
+        brake
+            .step_within(ramp.0, ramp.1, MAX_SOLVE_SPAN, steps)
+            .unwrap();
+        assert_eq!(brake.volume, volume, "the step is that one run");
+        // One step fewer, or the accepted steps alone: refused, the state kept.
+        for budget in [steps - 1, steps - rejected] {
+            let mut brake = start.clone();
+            refused_for_more_than(
+                brake.step_within(ramp.0, ramp.1, MAX_SOLVE_SPAN, budget),
+                budget,
+            );
+            assert_eq!(brake, start);
+        }
+    }
+
+    #[test]
+    fn the_spans_of_a_step_share_its_budget() {
+        // The same ramp for two spans of MAX_SOLVE_SPAN: each needs about half the steps of
+        // the whole step.
+        let start = on_a_fast_line(100.0);
+        let ramp = (100.0, 200.0);
+        let h = 2.0 * MAX_SOLVE_SPAN;
+        let (middle, first, _) = counted_run(&start, ramp, (0.0, MAX_SOLVE_SPAN), start.volume);
+        let (end, second, _) = counted_run(&start, ramp, (MAX_SOLVE_SPAN, h), middle);
+        let total = first + second;
+        assert!(
+            first.max(second) < total * 6 / 10,
+            "{first} + {second} steps"
+        );
+        let mut brake = start.clone();
+        brake.step_within(ramp.0, ramp.1, h, total).unwrap();
+        assert_eq!(brake.volume, end, "the step is those two runs");
+        // 60 % of the total: enough for either span alone, not for both.
+        for budget in [total - 1, total * 6 / 10] {
+            let mut brake = start.clone();
+            refused_for_more_than(brake.step_within(ramp.0, ramp.1, h, budget), budget);
+            assert_eq!(brake, start);
+        }
+    }
+
+    #[test]
+    fn a_span_too_short_for_the_solver_costs_one_step() {
+        // 1e-13 s whose ramp crosses the response force (20 N) at its middle: two spans, each
+        // shorter than MIN_SOLVE_SPAN and taken in one classical Runge-Kutta step.
+        let (pedal, slope, h) = (20.0 - 1e-3, 2e-3 / 1e-13, 1e-13);
+        let start = HydraulicBrake::at_equilibrium(&Parameters::default(), pedal).unwrap();
+        let mut brake = start.clone();
+        brake.step_within(pedal, slope, h, 2).unwrap();
+        assert_eq!(brake.pedal_force, pedal + slope * h);
+        let mut brake = start.clone();
+        refused_for_more_than(brake.step_within(pedal, slope, h, 1), 1);
+        assert_eq!(brake, start);
     }
 }

@@ -537,6 +537,31 @@ mod tests {
     }
 
     #[test]
+    fn rejected_steps_count_against_the_budget() {
+        // y' = -1e6 y over 1e-3 s: the step hovers at the stability bound, and the controller
+        // rejects some. The steps are counted from the evaluations (two to start, six a step).
+        let f = |_: f64, y: &[f64; 1]| [-1e6 * y[0]];
+        let mut evaluations = 0u32;
+        let counted = |t: f64, y: &[f64; 1]| {
+            evaluations += 1;
+            f(t, y)
+        };
+        let run = integrate(counted, (0.0, 1e-3), [1.0], TIGHT, 100_000).unwrap();
+        let steps = (evaluations - 2) / 6;
+        assert_eq!((run.steps(), run.accepted + run.rejected), (steps, steps));
+        assert!(run.rejected > 0, "{run:?}");
+        // Just enough, one short, and the accepted steps alone.
+        assert_eq!(integrate(f, (0.0, 1e-3), [1.0], TIGHT, steps), Ok(run));
+        for budget in [steps - 1, run.accepted] {
+            let failure = integrate(f, (0.0, 1e-3), [1.0], TIGHT, budget).unwrap_err();
+            assert!(
+                matches!(failure, Failure::TooManySteps { steps, .. } if steps == budget),
+                "{failure:?}"
+            );
+        }
+    }
+
+    #[test]
     fn a_span_too_short_for_its_start_time_underflows() {
         // 1e-15 s after t = 1: a tenth of such a step is below the rounding of t.
         let failure = integrate(
