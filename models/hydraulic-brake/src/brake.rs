@@ -501,7 +501,7 @@ mod tests {
     }
 
     /// One Dormand-Prince run of the step's equation under the pedal ramp `start + slope t`
-    /// from (`t0`, `volume`) to `t1` at the step's tolerances, with an ample budget: the end
+    /// from (`t0`, `volume`) to `t1` at the step's tolerances, within the FMU's budget: the end
     /// volume, and the run's steps counted from the evaluations of the right-hand side (two to
     /// start, then six a step, accepted or rejected) and the rejected ones among them.
     fn counted_run(
@@ -519,7 +519,8 @@ mod tests {
                 v[0],
             )]
         };
-        let run = dopri5::integrate(rate, (t0, t1), [volume], TOLERANCES, u32::MAX).unwrap();
+        let run =
+            dopri5::integrate(rate, (t0, t1), [volume], TOLERANCES, MAX_SOLVER_STEPS).unwrap();
         assert_eq!((evaluations - 2) % 6, 0, "{evaluations}");
         let steps = (evaluations - 2) / 6;
         (run.y[0], steps, steps - run.accepted)
