@@ -1,19 +1,22 @@
 //! Instances are independent: four instances stepped in four threads at once give, bit for bit,
-//! the results of the same four runs one after the other, through the C ABI
-//! (`brakegroan::fmi2::*`, with logging on and a recording logger per instance) and through
-//! `brakegroan::instance::Instance`.
+//! the results of the same four runs one after the other, through the FMI 2.0 C ABI
+//! (`brakegroan::fmi2::*`, with logEvents on and a recording logger per instance), through the
+//! layer's FMI 3.0 functions for the model, and through `brakegroan::instance::Instance`.
 
-use brakegroan::fmi2::{self as fmi, CallbackFunctions};
+mod common;
+
 use brakegroan::instance::{Instance, Logger, Status};
+use brakegroan::model::BrakeGroanModel;
 use brakegroan::model_description::{self as md, vr};
 use brakegroan::physics::{self, Parameters};
-use std::ffi::{CStr, CString, c_char, c_int, c_void};
-use std::sync::{Arc, Barrier, Mutex};
+use fmi_test_support::threads::{self, Input, Outcome, sequential_then_threaded};
+use std::ffi::CStr;
+use std::sync::{Arc, Mutex};
 
 use md::group::{INPUTS, REAL_OUTPUTS as OUTPUTS};
 
 /// One run: vehicle, step, duration, and whether the brake force is given as a slope
-/// (fmi2SetRealInputDerivatives) instead of held values.
+/// (fmi2SetRealInputDerivatives; FMI 3.0 has none and holds the values) instead of held values.
 #[derive(Clone, Copy, Debug)]
 struct Scenario {
     manual: bool,
@@ -50,7 +53,7 @@ const SCENARIOS: [Scenario; 4] = [
 ];
 
 impl Scenario {
-    fn parameters(&self) -> Parameters {
+    fn vehicle(&self) -> Parameters {
         if self.manual {
             Parameters::MANUAL
         } else {
@@ -70,7 +73,7 @@ impl Scenario {
     /// The paper's brake release, starting early so that 0.5 s show the groan.
     fn force(&self, t: f64) -> f64 {
         let (td, tv) = self.torques();
-        let line = physics::slip_line(&self.parameters(), td, tv);
+        let line = physics::slip_line(&self.vehicle(), td, tv);
         line + 15.0 - 30.0 * ((t + 0.15) / 0.4).tanh()
     }
 
@@ -78,9 +81,15 @@ impl Scenario {
         let c = ((t + 0.15) / 0.4).cosh();
         -30.0 / 0.4 / (c * c)
     }
+}
 
-    fn parameter_values(&self) -> Vec<(u32, f64)> {
-        let p = self.parameters();
+impl threads::Scenario for Scenario {
+    const LOG_CATEGORIES: &'static [&'static CStr] = &[c"logEvents"];
+    const OUTPUTS: &'static [u32] = &OUTPUTS;
+    const INTEGER_OUTPUTS: &'static [u32] = &[vr::STICK_SLIP_TRANSITIONS];
+
+    fn parameters(&self) -> Vec<(u32, f64)> {
+        let p = self.vehicle();
         vec![
             (vr::JD, p.jd),
             (vr::KD, p.kd),
@@ -89,113 +98,26 @@ impl Scenario {
             (vr::DT, p.dt),
         ]
     }
-}
 
-/// What a run produced: an FNV-1a hash of every output bit of every step, the last outputs,
-/// the switch count and the switch messages.
-#[derive(Debug, PartialEq)]
-struct Outcome {
-    hash: u64,
-    last: Vec<u64>,
-    transitions: i32,
-    events: Vec<String>,
-}
-
-fn fnv(hash: &mut u64, v: f64) {
-    for b in v.to_bits().to_le_bytes() {
-        *hash = (*hash ^ b as u64).wrapping_mul(0x100_0000_01b3);
+    fn start_inputs(&self) -> (&'static [u32], Vec<f64>) {
+        let (td, tv) = self.torques();
+        (&INPUTS, vec![self.force(0.0), td, tv])
     }
-}
 
-// ------------------------------------------------------------------------------------------
-// Through the C ABI.
-
-#[derive(Default)]
-struct Log(Mutex<Vec<String>>);
-
-/// The logger, with the "%s" argument received as a sixth parameter (same registers as the
-/// variadic call on x86_64 and AArch64 Linux).
-unsafe extern "C" fn record(
-    env: *mut c_void,
-    _instance: *const c_char,
-    _status: c_int,
-    _category: *const c_char,
-    _format: *const c_char,
-    message: *const c_char,
-) {
-    unsafe {
-        let log = &*(env as *const Log);
-        let text = CStr::from_ptr(message).to_string_lossy().into_owned();
-        log.0.lock().unwrap().push(text);
+    fn inputs(&self, t: f64) -> Vec<Input> {
+        vec![Input {
+            vr: INPUTS[0],
+            value: self.force(t),
+            slope: self.ramp.then(|| self.force_rate(t)),
+        }]
     }
-}
 
-fn run_abi(s: Scenario, name: &str) -> Outcome {
-    let log = Box::<Log>::default();
-    let callbacks = CallbackFunctions {
-        logger: Some(fmi_test_support::fmi2::variadic(record)),
-        allocate_memory: None,
-        free_memory: None,
-        step_finished: None,
-        component_environment: &*log as *const Log as *mut c_void,
-    };
-    let name = CString::new(name).unwrap();
-    let guid = CString::new(md::GUID).unwrap();
-    let (td, tv) = s.torques();
-    let mut hash = 0xcbf2_9ce4_8422_2325;
-    let mut out = [0.0; OUTPUTS.len()];
-    let mut transitions = 0;
-    unsafe {
-        let c = fmi::fmi2Instantiate(
-            name.as_ptr(),
-            1,
-            guid.as_ptr(),
-            c"file:///tmp/".as_ptr(),
-            &callbacks,
-            0,
-            1,
-        );
-        assert!(!c.is_null());
-        let events = [c"logEvents".as_ptr()];
-        assert_eq!(fmi::fmi2SetDebugLogging(c, 1, 1, events.as_ptr()), 0);
-        assert_eq!(fmi::fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), 0);
-        for (vr, value) in s.parameter_values() {
-            assert_eq!(fmi::fmi2SetReal(c, &vr, 1, &value), 0);
-        }
-        assert_eq!(fmi::fmi2EnterInitializationMode(c), 0);
-        let start = [s.force(0.0), td, tv];
-        assert_eq!(fmi::fmi2SetReal(c, INPUTS.as_ptr(), 3, start.as_ptr()), 0);
-        assert_eq!(fmi::fmi2ExitInitializationMode(c), 0);
-        for k in 0..s.steps {
-            let t = k as f64 * s.h;
-            assert_eq!(fmi::fmi2SetReal(c, &INPUTS[0], 1, &s.force(t)), 0);
-            if s.ramp {
-                let rate = s.force_rate(t);
-                assert_eq!(
-                    fmi::fmi2SetRealInputDerivatives(c, &INPUTS[0], 1, &1, &rate),
-                    0
-                );
-            }
-            assert_eq!(fmi::fmi2DoStep(c, t, s.h, 1), 0);
-            assert_eq!(
-                fmi::fmi2GetReal(c, OUTPUTS.as_ptr(), OUTPUTS.len(), out.as_mut_ptr()),
-                0
-            );
-            out.iter().for_each(|&v| fnv(&mut hash, v));
-        }
-        assert_eq!(
-            fmi::fmi2GetInteger(c, &vr::STICK_SLIP_TRANSITIONS, 1, &mut transitions),
-            0
-        );
-        assert_eq!(fmi::fmi2Terminate(c), 0);
-        fmi::fmi2FreeInstance(c);
+    fn step_size(&self) -> f64 {
+        self.h
     }
-    let events = std::mem::take(&mut *log.0.lock().unwrap());
-    Outcome {
-        hash,
-        last: out.iter().map(|v| v.to_bits()).collect(),
-        transitions,
-        events,
+
+    fn steps(&self) -> usize {
+        self.steps
     }
 }
 
@@ -211,89 +133,67 @@ impl Logger for Collect {
 }
 
 fn run_instance(s: Scenario) -> Outcome {
+    use threads::Scenario as _;
     let events = Arc::new(Mutex::new(Vec::new()));
     let mut i = Instance::new(
         &fmi_layer::fmi2::NAMES,
         Box::new(Collect(events.clone())),
         true,
     );
-    let (td, tv) = s.torques();
     assert_eq!(i.set_debug_logging(true, &["logEvents"]), Status::Ok);
     assert_eq!(i.setup_experiment(0.0, None), Status::Ok);
-    for (vr, value) in s.parameter_values() {
+    for (vr, value) in s.parameters() {
         assert_eq!(i.set_real(&[vr], &[value]), Status::Ok);
     }
     assert_eq!(i.enter_initialization(), Status::Ok);
-    assert_eq!(i.set_real(&INPUTS, &[s.force(0.0), td, tv]), Status::Ok);
+    let (vrs, values) = s.start_inputs();
+    assert_eq!(i.set_real(vrs, &values), Status::Ok);
     assert_eq!(i.exit_initialization(), Status::Ok);
-    let mut hash = 0xcbf2_9ce4_8422_2325;
-    let mut out = [0.0; OUTPUTS.len()];
-    for k in 0..s.steps {
-        let t = k as f64 * s.h;
-        assert_eq!(i.set_real(&INPUTS[..1], &[s.force(t)]), Status::Ok);
-        if s.ramp {
-            assert_eq!(
-                i.set_input_derivatives(&INPUTS[..1], &[1], &[s.force_rate(t)]),
-                Status::Ok
-            );
+    let mut outcome = Outcome::of_steps(&s, |t, h, inputs| {
+        for input in inputs {
+            assert_eq!(i.set_real(&[input.vr], &[input.value]), Status::Ok);
+            if let Some(slope) = input.slope {
+                let status = i.set_input_derivatives(&[input.vr], &[1], &[slope]);
+                assert_eq!(status, Status::Ok);
+            }
         }
-        assert_eq!(i.do_step(t, s.h), Status::Ok);
+        assert_eq!(i.do_step(t, h), Status::Ok);
+        let mut out = vec![0.0; OUTPUTS.len()];
         assert_eq!(i.get_real(&OUTPUTS, &mut out), Status::Ok);
-        out.iter().for_each(|&v| fnv(&mut hash, v));
-    }
-    let mut n = [0];
+        out
+    });
+    outcome.integers = vec![0];
     assert_eq!(
-        i.get_integer(&[vr::STICK_SLIP_TRANSITIONS], &mut n),
+        i.get_integer(&[vr::STICK_SLIP_TRANSITIONS], &mut outcome.integers),
         Status::Ok
     );
     drop(i);
-    let events = std::mem::take(&mut *events.lock().unwrap());
-    Outcome {
-        hash,
-        last: out.iter().map(|v| v.to_bits()).collect(),
-        transitions: n[0],
-        events,
-    }
+    outcome.events = std::mem::take(&mut *events.lock().unwrap());
+    outcome
 }
 
-/// The scenarios one after the other, then in four threads released together.
+/// The scenarios one after the other, then in four threads released together; each of them
+/// groans (switches between stick and slip, each switch logged).
 fn compare(run: fn(Scenario, usize) -> Outcome) {
-    let sequential: Vec<Outcome> = SCENARIOS
-        .iter()
-        .enumerate()
-        .map(|(k, &s)| run(s, k))
-        .collect();
+    let sequential = sequential_then_threaded(&SCENARIOS, run);
     for (s, o) in SCENARIOS.iter().zip(&sequential) {
+        let transitions = o.integers[0];
         assert!(
-            o.transitions > 4 && o.events.len() >= o.transitions as usize,
-            "{s:?}: the scenario should groan ({} switches, {} events)",
-            o.transitions,
+            transitions > 4 && o.events.len() >= transitions as usize,
+            "{s:?}: the scenario should groan ({transitions} switches, {} events)",
             o.events.len()
         );
     }
-    let barrier = Arc::new(Barrier::new(SCENARIOS.len()));
-    let threads: Vec<_> = SCENARIOS
-        .iter()
-        .enumerate()
-        .map(|(k, &s)| {
-            let barrier = barrier.clone();
-            std::thread::spawn(move || {
-                barrier.wait();
-                run(s, k)
-            })
-        })
-        .collect();
-    let parallel: Vec<Outcome> = threads.into_iter().map(|t| t.join().unwrap()).collect();
-    for ((s, a), b) in SCENARIOS.iter().zip(&sequential).zip(&parallel) {
-        assert_eq!(a, b, "{s:?}: threaded run differs from the sequential one");
-    }
-    // And distinct scenarios really differ (the comparison is not vacuous).
-    assert_ne!(sequential[0].hash, sequential[1].hash);
 }
 
 #[test]
 fn four_instances_in_four_threads_match_sequential_runs_through_the_c_abi() {
-    compare(|s, k| run_abi(s, &format!("thread{k}")));
+    compare(|s, k| threads::run_fmi2::<common::BrakeGroan, _>(s, &format!("thread{k}")));
+}
+
+#[test]
+fn four_instances_in_four_threads_match_sequential_runs_through_fmi3() {
+    compare(|s, _| threads::run_fmi3::<BrakeGroanModel, _>(s));
 }
 
 #[test]
@@ -304,10 +204,6 @@ fn four_instances_in_four_threads_match_sequential_runs_through_instance() {
 #[test]
 fn the_c_abi_and_the_instance_agree() {
     let s = SCENARIOS[2];
-    let (a, b) = (run_abi(s, "x"), run_instance(s));
-    assert_eq!(
-        (a.hash, a.last, a.transitions),
-        (b.hash, b.last, b.transitions)
-    );
-    assert_eq!(a.events, b.events);
+    let a = threads::run_fmi2::<common::BrakeGroan, _>(s, "x");
+    assert_eq!(a, run_instance(s));
 }

@@ -315,11 +315,16 @@ impl<E: Fmi2Exports> Fmu<E> {
     }
 
     pub fn with_resource(resource: Option<&CStr>) -> Self {
+        Self::named(c"robust", resource)
+    }
+
+    /// Instantiated as `name`, with logging off until [`Fmu::set_debug_logging`].
+    pub fn named(name: &CStr, resource: Option<&CStr>) -> Self {
         let log = Box::<Log>::default();
         let callbacks = callbacks::recording_strict(&log);
         let c = unsafe {
             (E::FUNCTIONS.instantiate)(
-                c"robust".as_ptr(),
+                name.as_ptr(),
                 FMI2_CO_SIMULATION,
                 guid::<E>().as_ptr(),
                 resource.map_or(null(), |r| r.as_ptr()),
@@ -354,6 +359,19 @@ impl<E: Fmi2Exports> Fmu<E> {
         assert!(s == OK || s == WARNING, "{s}: {:?}", fmu.messages());
         fmu.ok(unsafe { (E::FUNCTIONS.exit_initialization_mode)(fmu.c) });
         fmu
+    }
+
+    /// fmi2SetDebugLogging with these categories.
+    pub fn set_debug_logging(&self, on: bool, categories: &[&CStr]) -> c_int {
+        let categories: Vec<_> = categories.iter().map(|c| c.as_ptr()).collect();
+        unsafe {
+            (E::FUNCTIONS.set_debug_logging)(
+                self.c,
+                on.into(),
+                categories.len(),
+                categories.as_ptr(),
+            )
+        }
     }
 
     pub fn setup(&self) -> c_int {

@@ -153,6 +153,14 @@ impl<M: Model> Fmu3<M> {
         fmu
     }
 
+    /// fmi3SetDebugLogging with these categories.
+    pub fn set_debug_logging(&self, on: bool, categories: &[&CStr]) -> c_int {
+        let categories: Vec<_> = categories.iter().map(|c| c.as_ptr()).collect();
+        unsafe {
+            f3::fmi3SetDebugLogging::<M>(self.c, on.into(), categories.len(), categories.as_ptr())
+        }
+    }
+
     pub fn ok(&self, status: c_int) {
         assert_eq!(status, OK, "messages: {:#?}", self.messages());
     }

@@ -2,7 +2,8 @@
 //! C ABI ([`fmi2`]), which calls the FMU through a table of its exported functions
 //! ([`fmi2::Fmi2Functions`], filled from the linked exports by [`fmi2_exports!`], the same
 //! kind of table a dlopen importer fills), an FMI 3.0 importer of the layer's functions
-//! ([`fmi3`]), and per-thread allocation accounting ([`alloc`]).
+//! ([`fmi3`]), per-thread allocation accounting ([`alloc`]) and runs of scenarios through
+//! either C ABI to compare threaded with sequential runs ([`threads`]).
 //!
 //! A test crate names its FMU once:
 //! ```ignore
@@ -17,3 +18,4 @@
 pub mod alloc;
 pub mod fmi2;
 pub mod fmi3;
+pub mod threads;
