@@ -600,4 +600,25 @@ mod tests {
         refused_for_more_than(brake.step_within(pedal, slope, h, 1), 1);
         assert_eq!(brake, start);
     }
+
+    #[test]
+    fn a_span_too_short_for_the_solver_is_stepped_over_its_own_length() {
+        // From an empty line at just below the run-out (270 N), 1e-13 s whose ramp crosses the
+        // run-out at its middle: two spans of 5e-14 s. Over so short a step the flow stays
+        // within 1e-5 of its start, so the volume taken in is the flow at the start times
+        // 1e-13 s.
+        let p = Parameters::default();
+        let (pedal, slope, h) = (270.0 - 1e-3, 2e-3 / 1e-13, 1e-13);
+        let mut brake = HydraulicBrake::from_state(&p, [0.0, pedal]).unwrap();
+        brake.step(pedal, slope, h).unwrap();
+        let hydraulics = Hydraulics::new(&p);
+        let flow = hydraulics.volume_rate(hydraulics.master_cylinder_pressure(pedal), 0.0);
+        assert!(flow > 1e-4, "{flow} m^3/s");
+        let volume = brake.state()[0];
+        assert!(
+            (volume - flow * h).abs() < 1e-4 * flow * h,
+            "{volume:e} m^3 vs {:e} m^3",
+            flow * h
+        );
+    }
 }
