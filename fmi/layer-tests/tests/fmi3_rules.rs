@@ -401,6 +401,88 @@ fn every_function_called_from_inside_intermediate_update_is_refused_and_the_step
             f3::fmi3GetOutputDerivatives::<M>(c, &vr::Y, 1, &1, &mut v, 1)
         }),
         ("fmi3SetTime", |c| unsafe { f3::fmi3SetTime::<M>(c, 1.0) }),
+        ("fmi3GetFloat32", |c| unsafe {
+            let mut v = 0.0f32;
+            f3::fmi3GetFloat32::<M>(c, &vr::Y, 1, &mut v, 1)
+        }),
+        ("fmi3GetInt32", |c| unsafe {
+            let mut v = 0i32;
+            f3::fmi3GetInt32::<M>(c, &vr::Y, 1, &mut v, 1)
+        }),
+        ("fmi3GetUInt64", |c| unsafe {
+            let mut v = 0u64;
+            f3::fmi3GetUInt64::<M>(c, &vr::Y, 1, &mut v, 1)
+        }),
+        ("fmi3GetBoolean", |c| unsafe {
+            let mut v = 0u8;
+            f3::fmi3GetBoolean::<M>(c, &vr::Y, 1, &mut v, 1)
+        }),
+        ("fmi3GetString", |c| unsafe {
+            let mut v = null();
+            f3::fmi3GetString::<M>(c, &vr::Y, 1, &mut v, 1)
+        }),
+        ("fmi3GetBinary", |c| unsafe {
+            let (mut size, mut v) = (0usize, null());
+            f3::fmi3GetBinary::<M>(c, &vr::Y, 1, &mut size, &mut v, 1)
+        }),
+        ("fmi3GetClock", |c| unsafe {
+            let mut v = 0u8;
+            f3::fmi3GetClock::<M>(c, &vr::Y, 1, &mut v)
+        }),
+        ("fmi3SetFloat32", |c| unsafe {
+            f3::fmi3SetFloat32::<M>(c, &vr::U, 1, &2.0, 1)
+        }),
+        ("fmi3SetInt64", |c| unsafe {
+            f3::fmi3SetInt64::<M>(c, &vr::U, 1, &2, 1)
+        }),
+        ("fmi3SetBoolean", |c| unsafe {
+            f3::fmi3SetBoolean::<M>(c, &vr::U, 1, &1, 1)
+        }),
+        ("fmi3SetString", |c| unsafe {
+            f3::fmi3SetString::<M>(c, &vr::U, 1, &c"2".as_ptr(), 1)
+        }),
+        ("fmi3SetBinary", |c| unsafe {
+            let byte = 2u8;
+            f3::fmi3SetBinary::<M>(c, &vr::U, 1, &1, &(&byte as *const u8), 1)
+        }),
+        ("fmi3SetClock", |c| unsafe {
+            f3::fmi3SetClock::<M>(c, &vr::U, 1, &1)
+        }),
+        ("fmi3GetNumberOfVariableDependencies", |c| unsafe {
+            let mut n = 0;
+            f3::fmi3GetNumberOfVariableDependencies::<M>(c, vr::Y, &mut n)
+        }),
+        ("fmi3SetFMUState", |c| unsafe {
+            f3::fmi3SetFMUState::<M>(c, null_mut())
+        }),
+        ("fmi3FreeFMUState", |c| unsafe {
+            let mut s = null_mut();
+            f3::fmi3FreeFMUState::<M>(c, &mut s)
+        }),
+        ("fmi3SerializeFMUState", |c| unsafe {
+            let mut bytes = [0u8; 8];
+            f3::fmi3SerializeFMUState::<M>(c, null_mut(), bytes.as_mut_ptr(), 8)
+        }),
+        ("fmi3DeserializeFMUState", |c| unsafe {
+            let (bytes, mut s) = ([0u8; 8], null_mut());
+            f3::fmi3DeserializeFMUState::<M>(c, bytes.as_ptr(), 8, &mut s)
+        }),
+        ("fmi3GetDirectionalDerivative", |c| unsafe {
+            let mut v = 0.0;
+            f3::fmi3GetDirectionalDerivative::<M>(c, &vr::Y, 1, &vr::U, 1, &1.0, 1, &mut v, 1)
+        }),
+        ("fmi3EnterConfigurationMode", |c| unsafe {
+            f3::fmi3EnterConfigurationMode::<M>(c)
+        }),
+        ("fmi3EvaluateDiscreteStates", |c| unsafe {
+            f3::fmi3EvaluateDiscreteStates::<M>(c)
+        }),
+        ("fmi3EnterContinuousTimeMode", |c| unsafe {
+            f3::fmi3EnterContinuousTimeMode::<M>(c)
+        }),
+        ("fmi3ActivateModelPartition", |c| unsafe {
+            f3::fmi3ActivateModelPartition::<M>(c, vr::U, 1.0)
+        }),
     ]);
     for (name, call) in calls {
         let (fmu, step, inside) = from_inside(call);
