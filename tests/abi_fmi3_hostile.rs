@@ -186,6 +186,9 @@ fn free_instance_from_inside_a_callback_is_deferred_until_the_call_returns() {
         (true, long_step as fn(*mut c_void) -> c_int, OK),
         (false, refused_step as fn(*mut c_void) -> c_int, ERROR),
     ] {
+        // Warm-up: what the layer keeps for the process on its first use (the panic hook,
+        // the registry of live instances) is not the instance's.
+        drop(Fmu3::running(&[2.0 * SLIP_LINE, 76.8, 0.0], false, None));
         let mut outcome = (-1, 0);
         let retained = retained_by(|| outcome = freed_from_inside(from_update, provoke));
         assert_eq!(outcome, (expected, 1), "from_update = {from_update}");

@@ -357,6 +357,9 @@ fn a_call_from_inside_the_logger_is_refused_and_the_instance_goes_on() {
 fn free_instance_from_inside_the_logger_is_deferred_until_the_call_returns() {
     #[global_allocator]
     static GLOBAL: fmi_test_support::alloc::Counting = fmi_test_support::alloc::Counting;
+    // Warm-up: what the layer keeps for the process on its first use (the panic hook, the
+    // registry of live instances) is not the instance's.
+    drop(Fmu::<Exports>::running([1.0]));
     let mut status = OK;
     let retained = fmi_test_support::alloc::retained_by(|| {
         let (s, calling, c) = refused_call_with(|c| {

@@ -520,6 +520,9 @@ fn terminate_from_inside_is_refused_and_allowed_after_the_step() {
 fn free_instance_from_inside_is_deferred_until_the_step_returns() {
     #[global_allocator]
     static GLOBAL: fmi_test_support::alloc::Counting = fmi_test_support::alloc::Counting;
+    // Warm-up: what the layer keeps for the process on its first use (the panic hook, the
+    // registry of live instances) is not the instance's.
+    drop(from_inside(|_| OK));
     let mut outcome = (0, 0);
     let retained = fmi_test_support::alloc::retained_by(|| {
         let (fmu, step, _) = from_inside(|c| {
