@@ -67,7 +67,7 @@ pub unsafe extern "C" fn log_message(
     }
 }
 
-unsafe extern "C" fn intermediate_update<M: Model>(
+pub unsafe extern "C" fn intermediate_update<M: Model>(
     env: *mut c_void,
     time: f64,
     _set_requested: u8,

@@ -17,3 +17,4 @@
 pub mod alloc;
 pub mod fmi2;
 pub mod fmi3;
+pub mod random;
