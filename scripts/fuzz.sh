@@ -4,7 +4,8 @@
 #   scripts/fuzz.sh [MODE] [SECONDS]
 #
 # MODE:
-#   libfuzzer      (default) cargo-fuzz targets abi_sequence and fmu_state_bytes (fuzz/), each
+#   libfuzzer      (default) the cargo-fuzz targets of fuzz/ (abi_sequence, fmu_state_bytes and
+#                  the model-generic abi_sequence_fmi3, hydraulic_sequence_fmi2/3), each
 #                  SECONDS long (default 600), under ASan + LeakSanitizer. Stable Rust:
 #                  RUSTC_BOOTSTRAP=1 unlocks -Zsanitizer=address; libFuzzer itself is built
 #                  from source by the libfuzzer-sys crate with the system C++ compiler.
@@ -48,7 +49,7 @@ libfuzzer)
     fi
     cd "$root/fuzz"
     export RUSTC_BOOTSTRAP=1 CARGO_TARGET_DIR="$target_dir"
-    for t in abi_sequence fmu_state_bytes; do
+    for t in abi_sequence fmu_state_bytes abi_sequence_fmi3 hydraulic_sequence_fmi2 hydraulic_sequence_fmi3; do
         mkdir -p "corpus/$t"
         cargo fuzz build -s address "$t"
         echo "== $t: ${seconds} s under AddressSanitizer (log: $logs/$t.log)"

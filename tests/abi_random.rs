@@ -33,8 +33,7 @@
 #![allow(dead_code, clippy::missing_safety_doc)]
 
 use brakegroan::model_description::vr;
-use brakegroan::physics::{self, Parameters};
-use brakegroan::solver::MAX_PIECES_PER_STEP;
+use brakegroan::physics;
 // Public for the fuzz targets, which include this file and use only part of it.
 use brakegroan::fmi2::{self as fmi, CallbackFunctions, Fmi2Component};
 use brakegroan::model_description as md;
@@ -46,59 +45,9 @@ pub use fmi_test_support::fmi2::{
 use std::ffi::{CStr, c_char, c_int, c_void};
 use std::time::{Duration, Instant};
 
-// ------------------------------------------------------------------------------------------
-// Entropy: fuzzer bytes, or an endless seeded generator.
-
-pub enum Entropy<'a> {
-    Bytes(&'a [u8]),
-    Seeded(u64),
-}
-
-impl Entropy<'_> {
-    /// The next byte; `None` when fuzzer bytes are used up.
-    pub fn byte(&mut self) -> Option<u8> {
-        match self {
-            Entropy::Bytes(b) => {
-                let (&first, rest) = b.split_first()?;
-                *b = rest;
-                Some(first)
-            }
-            Entropy::Seeded(s) => {
-                // splitmix64
-                *s = s.wrapping_add(0x9E37_79B9_7F4A_7C15);
-                let mut z = *s;
-                z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-                z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-                Some((z ^ (z >> 31)) as u8)
-            }
-        }
-    }
-
-    /// A number in `0..n` (`n <= 256`), 0 once the bytes are used up.
-    pub fn below(&mut self, n: usize) -> usize {
-        self.byte().map_or(0, |b| b as usize % n.max(1))
-    }
-
-    pub fn chance(&mut self, per_256: u8) -> bool {
-        self.byte().is_some_and(|b| b < per_256)
-    }
-
-    pub fn u32(&mut self) -> u32 {
-        (0..4).fold(0u32, |acc, _| (acc << 8) | self.byte().unwrap_or(0) as u32)
-    }
-
-    pub fn u64(&mut self) -> u64 {
-        ((self.u32() as u64) << 32) | self.u32() as u64
-    }
-
-    pub fn pick<T: Copy>(&mut self, options: &[T]) -> T {
-        options[self.below(options.len())]
-    }
-
-    pub fn exhausted(&self) -> bool {
-        matches!(self, Entropy::Bytes(b) if b.is_empty())
-    }
-}
+// Entropy (fuzzer bytes or a seeded generator) and FMU-state damage: shared with the
+// model-generic driver.
+pub use fmi_test_support::random::{Entropy, mutate_state};
 
 /// The fields of a serialized state (format version 2, see fmi/layer/src/state.rs) that the
 /// driver looks at; `None` if the bytes are too short.
@@ -246,57 +195,10 @@ fn value_for(e: &mut Entropy, vr: u32) -> f64 {
     }
 }
 
-/// Internal pieces a step of `h` would take with these parameter values (in `PARAMETERS`
-/// order): the solver cuts steps into pieces of 0.5 rad of the fastest mode.
-pub fn internal_pieces(parameters: &[f64], h: f64) -> f64 {
-    let [
-        jd,
-        jr,
-        jb,
-        jt,
-        kd,
-        kb,
-        kt,
-        cd,
-        cb,
-        ct,
-        dd,
-        dt,
-        rb,
-        mu_s,
-        mu_k,
-    ] = parameters
-    else {
-        return 0.0;
-    };
-    let p = Parameters {
-        jd: *jd,
-        jr: *jr,
-        jb: *jb,
-        jt: *jt,
-        kd: *kd,
-        kb: *kb,
-        kt: *kt,
-        cd: *cd,
-        cb: *cb,
-        ct: *ct,
-        dd: *dd,
-        dt: *dt,
-        rb: *rb,
-        mu_s: *mu_s,
-        mu_k: *mu_k,
-        // These runs leave the friction curve unused: Coulomb friction.
-        friction_speed: physics::NO_CURVE_SPEEDS,
-        friction_coefficient: [0.0; physics::CURVE_POINTS],
-    };
-    if p.validate().is_err() {
-        return 0.0;
-    }
-    h * physics::spectral_radius(&p) / 0.5
-}
-
-/// Runs of steps longer than this many internal pieces are not attempted (see `do_step`).
-pub const MAX_PIECES: f64 = 2e5;
+// The work of a step (also used by abi_random_fmi3.rs).
+#[path = "common/pieces.rs"]
+mod pieces;
+pub use pieces::{MAX_PIECES, internal_pieces};
 
 fn step_size(e: &mut Entropy) -> f64 {
     match e.below(16) {
@@ -876,10 +778,10 @@ impl Driver {
         // steps of more than MAX_PIECES_PER_STEP pieces (~1 s in release, far more in debug).
         // Steps that it would accept but that would take long are skipped, for speed; those it
         // refuses are made (the refusal is cheap and part of what is tested).
-        let per_step = values
+        if values
             .as_ref()
-            .map_or(0.0, |v| internal_pieces(&v[3..], h.abs()));
-        if per_step * repeat as f64 > MAX_PIECES && per_step < 2.0 * MAX_PIECES_PER_STEP {
+            .is_some_and(|v| pieces::too_long(&v[3..], h, repeat))
+        {
             self.stats.steps_skipped += 1;
             return;
         }
@@ -1149,40 +1051,8 @@ impl Driver {
             self.blobs[e.below(self.blobs.len())].clone()
         };
         let legit = !crc_fixed && self.blobs.iter().any(|(b, _)| *b == bytes);
-        let mut damaged = false;
-        match e.below(8) {
-            0 => {
-                let cut = e.below(bytes.len() + 1);
-                damaged = cut < bytes.len();
-                bytes.truncate(cut);
-            }
-            1 if !bytes.is_empty() => {
-                let k = e.u32() as usize % bytes.len();
-                bytes[k] ^= 1 << e.below(8);
-                damaged = true;
-            }
-            // Overwrite one field-sized run of bytes, then fix the checksum: the field checks
-            // must hold on their own.
-            2..=4 if bytes.len() > 20 => {
-                let k = 12 + e.u32() as usize % (bytes.len() - 16);
-                let width = e.pick(&[1usize, 1, 2, 4, 8]);
-                for j in k..(k + width).min(bytes.len() - 4) {
-                    bytes[j] = match e.below(4) {
-                        0 => 0,
-                        1 => 0xff,
-                        2 => bytes[j] ^ (1 << e.below(8)),
-                        _ => e.byte().unwrap_or(0),
-                    };
-                }
-                fix_crc(&mut bytes);
-                crc_fixed = true;
-            }
-            5 => {
-                bytes.extend_from_slice(&[0, 1, 2]);
-                damaged = true;
-            }
-            _ => {}
-        }
+        let (fixed, damaged) = mutate_state(e, &mut bytes);
+        crc_fixed |= fixed;
         self.deserialize_bytes(e, i, bytes, crc_fixed, legit && damaged);
     }
 
