@@ -18,4 +18,5 @@
 pub mod alloc;
 pub mod fmi2;
 pub mod fmi3;
+pub mod random;
 pub mod threads;
