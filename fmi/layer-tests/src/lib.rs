@@ -74,12 +74,16 @@ impl Flavour for Full {
 /// The input value that makes a step panic.
 pub const PANIC_INPUT: f64 = -13.0;
 
+/// The most events one step reports: the test model's own bound on its work, since a hostile
+/// importer may set an input near the largest float.
+pub const MAX_EVENTS_PER_STEP: usize = 64;
+
 /// The times in `(now, now + h]` at which `y`, starting at `y0` and growing at `rate`, passes a
-/// whole number, with that number.
+/// whole number, with that number: the first [`MAX_EVENTS_PER_STEP`] of them.
 pub fn crossings(y0: f64, rate: f64, now: f64, h: f64) -> Vec<(f64, f64)> {
     let y1 = y0 + rate * h;
     let mut out = Vec::new();
-    if rate == 0.0 {
+    if rate == 0.0 || !y1.is_finite() {
         return out;
     }
     // The first whole number strictly beyond y0 in the direction of motion, up to y1.
@@ -88,7 +92,7 @@ pub fn crossings(y0: f64, rate: f64, now: f64, h: f64) -> Vec<(f64, f64)> {
     } else {
         y0.ceil() - 1.0
     };
-    while (rate > 0.0 && k <= y1) || (rate < 0.0 && k >= y1) {
+    while ((rate > 0.0 && k <= y1) || (rate < 0.0 && k >= y1)) && out.len() < MAX_EVENTS_PER_STEP {
         out.push((now + (k - y0) / rate, k));
         k += rate.signum();
     }
