@@ -233,17 +233,14 @@ fn output_derivatives_agree_with_the_outputs_motion() {
     let (mut i, _) = started(None);
     i.set_real(&[FORCE], &[900.0]);
     i.do_step(0.0, 2e-3);
-    let vrs = [
-        SLIP,
-        md::vr::ROTOR_SPEED,
-        md::vr::BRAKE_ANGLE,
-        md::vr::ROTOR_ACCELERATION,
-        md::vr::BRAKE_TORQUE,
-    ];
+    // Every continuous Real output (the XML declares a derivative for each).
+    let vrs = md::group::REAL_OUTPUTS;
+    const N: usize = md::group::REAL_OUTPUTS.len();
+    assert_eq!(vrs[0], SLIP);
     let sample = |i: &mut Instance| {
-        let mut rates = [0.0; 5];
+        let mut rates = [0.0; N];
         assert_eq!(
-            i.get_output_derivatives(&vrs, &[1; 5], &mut rates),
+            i.get_output_derivatives(&vrs, &[1; N], &mut rates),
             Status::Ok
         );
         (vrs.map(|vr| real(i, vr)), rates)
@@ -255,7 +252,7 @@ fn output_derivatives_agree_with_the_outputs_motion() {
     let dt = 1e-6;
     assert_eq!(i.do_step(i.time(), dt), Status::Ok);
     let (ahead, rates_ahead) = sample(&mut i);
-    for k in 0..5 {
+    for k in 0..N {
         let difference = (ahead[k] - now[k]) / dt;
         let mean = 0.5 * (rates_now[k] + rates_ahead[k]);
         assert!(
@@ -341,11 +338,27 @@ fn sample() -> Snapshot {
 
 #[test]
 fn round_trip_is_exact() {
-    let s = sample();
-    assert_eq!(
-        Snapshot::from_bytes::<BrakeGroanModel>(&s.to_bytes::<BrakeGroanModel>()).unwrap(),
-        s
-    );
+    // In each of the three contact states the motion can be in.
+    for contact in [
+        Contact::Sticking,
+        Contact::Slipping(Direction::Forward),
+        Contact::Slipping(Direction::Backward),
+    ] {
+        let mut s = sample();
+        if let Some(motion) = &mut s.payload.motion {
+            motion.contact = contact;
+            // Pads that stick turn with the rotor.
+            if contact == Contact::Sticking {
+                use crate::physics::index;
+                motion.state[index::BRAKE_SPEED] = motion.state[index::ROTOR_SPEED];
+            }
+        }
+        assert_eq!(
+            Snapshot::from_bytes::<BrakeGroanModel>(&s.to_bytes::<BrakeGroanModel>()).unwrap(),
+            s,
+            "{contact:?}"
+        );
+    }
 }
 
 #[test]
