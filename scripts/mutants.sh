@@ -102,7 +102,7 @@ run() {
     ((s > status)) && status=$s
     echo "== scripts/mutants.sh $invocation: $dir/mutants.out"
     for kind in caught missed unviable timeout; do
-        printf '%-9s %s\n' "$kind" "$( (grep -c . "$dir/mutants.out/$kind.txt" 2>/dev/null) || echo 0)"
+        printf '%-9s %s\n' "$kind" "$(cat "$dir/mutants.out/$kind.txt" 2>/dev/null | grep -c .)"
     done
 }
 

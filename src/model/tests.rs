@@ -311,6 +311,33 @@ fn a_negative_force_is_reported_once_as_a_warning() {
     assert_eq!(real(&mut i, md::vr::BRAKE_TORQUE), 0.0);
 }
 
+#[test]
+fn a_force_of_zero_is_not_negative() {
+    // 0 N: the pads just touch, with no friction; nothing to warn about.
+    let (mut i, m) = started(None);
+    assert_eq!(i.set_real(&[FORCE], &[0.0]), Status::Ok);
+    assert!(m.lock().unwrap().is_empty(), "{:?}", m.lock().unwrap());
+    // A negative one is still reported.
+    assert_eq!(i.set_real(&[FORCE], &[-0.5]), Status::Warning);
+}
+
+#[test]
+fn a_state_with_parameters_outside_physics_is_refused() {
+    // A state of this running instance whose inertia was made negative (as damaged bytes with a
+    // good checksum could bring): refused, and the instance goes on where it was.
+    let (mut i, _) = started(None);
+    assert_eq!(i.do_step(0.0, 1e-3), Status::Ok);
+    let mut state = i.snapshot();
+    for real in state.reals.iter_mut().filter(|r| r.0 == md::vr::JD) {
+        real.1 = -1.0;
+    }
+    let (jd, slip) = (real(&mut i, md::vr::JD), real(&mut i, SLIP));
+    assert!(jd > 0.0);
+    assert_eq!(i.restore(&state), Status::Error);
+    assert_eq!((real(&mut i, md::vr::JD), real(&mut i, SLIP)), (jd, slip));
+    assert_eq!(i.do_step(1e-3, 1e-3), Status::Ok);
+}
+
 // The FMU-state byte format, with BrakeGroan's payload.
 
 fn sample() -> Snapshot {
