@@ -23,6 +23,7 @@
 
   <LogCategories>
     <Category name="logEvents" description="Events"/>
+    <Category name="logSteps" description="Each step with its rate, the model's own category"/>
     <Category name="logStatusWarning" description="Warnings"/>
     <Category name="logStatusError" description="Errors"/>
   </LogCategories>

@@ -2,14 +2,19 @@
 //! `y' = gain u`, one input, one parameter, one output. Its modelDescription declares none of the
 //! optional capabilities (no FMU states, no input interpolation, no output derivatives), so
 //! every capability the layer refuses by default is refused here; the [`StatesOnly`] flavour
-//! declares FMU states without serialization, the one combination between, and [`Full`] both.
+//! declares FMU states without serialization, the one combination between, and [`Full`] every
+//! capability the layer implements (FMU states and their serialization, input derivatives,
+//! first output derivatives).
 //! Each flavour has its own static description, so to the layer the three are three models, as
 //! two FMUs in one process are. `tests/` drive it as an importer would.
 //!
-//! Two behaviours exist for the layer's tests: each time `y` passes a whole number inside a
-//! step the model reports a discrete event at that instant (with a logEvents line), which
-//! drives FMI 3.0's intermediate update, early return and event mode; and an input of exactly
-//! [`PANIC_INPUT`] makes its step panic, to show that a panic in a model stays in the FMU.
+//! With an input derivative `u'` the input moves along it over a step: `y` gains
+//! `gain (u h + u' h^2 / 2)`. Some behaviours exist for the layer's tests: each time `y` passes
+//! a whole number inside a step with a held input, the model reports a discrete event at that
+//! instant (with a logEvents line), which drives FMI 3.0's intermediate update, early return
+//! and event mode; each step writes a line in the model's own category logSteps; and an input
+//! of exactly [`PANIC_INPUT`] makes its step panic, to show that a panic in a model stays in
+//! the FMU.
 
 #![forbid(unsafe_code)]
 
@@ -53,13 +58,16 @@ impl Flavour for StatesOnly {
     }
 }
 
-/// The XML with `canGetAndSetFMUstate="true"` and `canSerializeFMUstate="true"`.
+/// The XML with `canGetAndSetFMUstate="true"`, `canSerializeFMUstate="true"`,
+/// `canInterpolateInputs="true"` and `maxOutputDerivativeOrder="1"`.
 pub struct Full;
 
 static FULL: ModelDescription = ModelDescription {
     capabilities: Capabilities {
         can_get_and_set_fmu_state: true,
         can_serialize_fmu_state: true,
+        can_interpolate_inputs: true,
+        max_output_derivative_order: 1,
         ..md::DESCRIPTION.capabilities
     },
     ..md::DESCRIPTION
@@ -104,7 +112,19 @@ pub struct Accumulator<F: Flavour = Bare> {
     inputs: Inputs,
     parameters: Parameters,
     outputs: Outputs,
+    /// The Real outputs by slot, for the layer's reads without a call per value.
+    shown: [f64; 1],
     flavour: PhantomData<F>,
+}
+
+/// The model's own log category (declared in its XML).
+pub const STEP_LOG: &str = "logSteps";
+
+impl<F: Flavour> Accumulator<F> {
+    fn set_y(&mut self, y: f64) {
+        self.outputs.y = y;
+        self.shown = [y];
+    }
 }
 
 impl<F: Flavour> Model for Accumulator<F> {
@@ -120,8 +140,13 @@ impl<F: Flavour> Model for Accumulator<F> {
             inputs: Inputs::default(),
             parameters: md::start_parameters(),
             outputs: Outputs { y: 0.0 },
+            shown: [0.0],
             flavour: PhantomData,
         }
+    }
+
+    fn real_outputs(&self) -> Option<&[f64]> {
+        Some(&self.shown)
     }
 
     fn real(&self, vr: u32) -> Option<f64> {
@@ -149,19 +174,37 @@ impl<F: Flavour> Model for Accumulator<F> {
         &mut self,
         now: f64,
         h: f64,
-        _: &[f64],
+        input_slopes: &[f64],
         events: &mut dyn EventSink,
     ) -> Result<(), StepError> {
         assert!(self.inputs.u != PANIC_INPUT, "the test model's step panics");
-        let rate = self.parameters.gain * self.inputs.u;
-        // The step always completes: the layer rewinds for an early return.
-        for (time, k) in crossings(self.outputs.y, rate, now, h) {
-            if events.logging() {
-                events.log(&format!("y passes {k} at t = {time}"));
-            }
-            events.event(time);
+        let (gain, u, slope) = (self.parameters.gain, self.inputs.u, input_slopes[0]);
+        if events.logging_in(STEP_LOG) {
+            events.log_in(
+                STEP_LOG,
+                &format!("step from t = {now} by {h}: y' = {}", gain * u),
+            );
         }
-        self.outputs.y += rate * h;
+        // The step always completes: the layer rewinds for an early return.
+        if slope == 0.0 {
+            for (time, k) in crossings(self.outputs.y, gain * u, now, h) {
+                if events.logging() {
+                    events.log(&format!("y passes {k} at t = {time}"));
+                }
+                events.event(time);
+            }
+        }
+        self.set_y(self.outputs.y + gain * (u * h + 0.5 * slope * h * h));
+        self.inputs.u = u + slope * h;
+        Ok(())
+    }
+
+    fn output_derivatives(&self, vrs: &[u32], values: &mut [f64], _: &[f64]) -> Result<(), String> {
+        for (&vr, value) in vrs.iter().zip(values.iter_mut()) {
+            // The layer passes continuous Real outputs only: y is the one.
+            assert_eq!(vr, md::vr::Y);
+            *value = self.parameters.gain * self.inputs.u;
+        }
         Ok(())
     }
 
@@ -173,7 +216,7 @@ impl<F: Flavour> Model for Accumulator<F> {
         for &(vr, value, _) in reals {
             *md::real_slot(&mut self.inputs, &mut self.parameters, vr).ok_or("unknown")? = value;
         }
-        self.outputs.y = *y;
+        self.set_y(*y);
         Ok(())
     }
 

@@ -379,3 +379,161 @@ fn free_instance_from_inside_the_logger_is_deferred_until_the_call_returns() {
         "bytes left after the deferred free"
     );
 }
+
+// ------------------------------------------------------------------------------------------
+// The model's own log category, lastSuccessfulTime.
+
+#[test]
+fn the_models_own_category_is_logged_alone_when_selected() {
+    let fmu = Fmu::<Exports>::running([2.0]);
+    let own = [c"logSteps".as_ptr()];
+    fmu.ok(unsafe { (F.set_debug_logging)(fmu.c, 1, 1, own.as_ptr()) });
+    fmu.ok(fmu.step(0.0, 0.75));
+    let lines: Vec<_> = fmu
+        .take_messages()
+        .into_iter()
+        .map(|m| (m.category, m.text))
+        .collect();
+    // One line of the step, none of logEvents (y passed 1 at t = 0.5).
+    assert_eq!(
+        lines,
+        [(
+            "logSteps".to_string(),
+            "step from t = 0 by 0.75: y' = 2".to_string()
+        )]
+    );
+}
+
+#[test]
+fn last_successful_time_is_the_end_of_the_last_step() {
+    // Section 4.2.3: fmi2GetRealStatus(fmi2LastSuccessfulTime).
+    const LAST_SUCCESSFUL_TIME: c_int = 2;
+    let fmu = Fmu::<Exports>::running([2.0]);
+    for (t, h) in [(0.0, 0.5), (0.5, 0.25)] {
+        fmu.ok(fmu.step(t, h));
+        let mut last = f64::NAN;
+        fmu.ok(unsafe { (F.get_real_status)(fmu.c, LAST_SUCCESSFUL_TIME, &mut last) });
+        assert_eq!(last, t + h);
+    }
+}
+
+// ------------------------------------------------------------------------------------------
+// Input and output derivatives, on the flavour that declares them (through the layer's generic
+// FMI 2.0 functions: the library exports the flavour without them).
+
+mod derivatives {
+    use super::*;
+    use fmi_layer::fmi2 as f2;
+    use fmi_layer_tests::Full;
+    type M = Accumulator<Full>;
+
+    struct Running {
+        c: *mut c_void,
+        _log: Box<Log>,
+        _callbacks: Box<Fmi2CallbackFunctions>,
+    }
+
+    impl Drop for Running {
+        fn drop(&mut self) {
+            unsafe { f2::fmi2FreeInstance::<M>(self.c) };
+        }
+    }
+
+    fn running(u: f64) -> Running {
+        let log = Box::<Log>::default();
+        let callbacks = fmi2::callbacks::recording(&log);
+        let guid = fmi2::guid::<Exports>();
+        unsafe {
+            let c = f2::fmi2Instantiate::<M>(
+                c"full".as_ptr(),
+                1,
+                guid.as_ptr(),
+                null(),
+                &*callbacks,
+                0,
+                0,
+            );
+            assert!(!c.is_null());
+            assert_eq!(f2::fmi2SetupExperiment::<M>(c, 0, 0.0, 0.0, 0, 0.0), OK);
+            assert_eq!(f2::fmi2EnterInitializationMode::<M>(c), OK);
+            assert_eq!(f2::fmi2SetReal::<M>(c, &vr::U, 1, &u), OK);
+            // No motion before initialization ends: nothing to differentiate.
+            let mut v = 0.0;
+            assert_eq!(
+                f2::fmi2GetRealOutputDerivatives::<M>(c, &vr::Y, 1, &1, &mut v),
+                ERROR
+            );
+            assert_eq!(f2::fmi2ExitInitializationMode::<M>(c), OK);
+            Running {
+                c,
+                _log: log,
+                _callbacks: callbacks,
+            }
+        }
+    }
+
+    fn y(r: &Running) -> f64 {
+        let mut v = f64::NAN;
+        assert_eq!(unsafe { f2::fmi2GetReal::<M>(r.c, &vr::Y, 1, &mut v) }, OK);
+        v
+    }
+
+    fn rate(r: &Running, vr: u32, order: c_int) -> (c_int, f64) {
+        let mut v = f64::NAN;
+        let status = unsafe { f2::fmi2GetRealOutputDerivatives::<M>(r.c, &vr, 1, &order, &mut v) };
+        (status, v)
+    }
+
+    /// Section 4.2.1: an input derivative belongs to the value it came with; it holds until
+    /// the input or its derivative is set again. y' = u, with u moving along the derivative.
+    #[test]
+    fn an_input_derivative_holds_until_the_input_is_set_again() {
+        let r = running(1.0);
+        unsafe {
+            assert_eq!(
+                f2::fmi2SetRealInputDerivatives::<M>(r.c, &vr::U, 1, &1, &2.0),
+                OK
+            );
+            assert_eq!(f2::fmi2DoStep::<M>(r.c, 0.0, 0.5, 1), OK);
+            // u: 1 -> 2 over the step, y = 0.5 + 2 * 0.5^2 / 2.
+            assert_eq!(y(&r), 0.75);
+            assert_eq!(f2::fmi2DoStep::<M>(r.c, 0.5, 0.5, 1), OK);
+            // Still rising: u 2 -> 3, y gains 1.25.
+            assert_eq!(y(&r), 2.0);
+            assert_eq!(f2::fmi2SetReal::<M>(r.c, &vr::U, 1, &1.0), OK);
+            assert_eq!(f2::fmi2DoStep::<M>(r.c, 1.0, 0.5, 1), OK);
+            // Held now: y gains 0.5.
+            assert_eq!(y(&r), 2.5);
+            // Only first derivatives of Real inputs.
+            assert_eq!(
+                f2::fmi2SetRealInputDerivatives::<M>(r.c, &vr::U, 1, &2, &1.0),
+                ERROR
+            );
+            assert_eq!(
+                f2::fmi2SetRealInputDerivatives::<M>(r.c, &vr::Y, 1, &1, &1.0),
+                ERROR
+            );
+            let nan = f64::NAN;
+            assert_eq!(
+                f2::fmi2SetRealInputDerivatives::<M>(r.c, &vr::U, 1, &1, &nan),
+                ERROR
+            );
+            assert_eq!(f2::fmi2DoStep::<M>(r.c, 1.5, 0.5, 1), OK);
+            assert_eq!(y(&r), 3.0, "the refusals set no derivative");
+        }
+    }
+
+    /// Section 4.2.1: fmi2GetRealOutputDerivatives of continuous Real outputs, orders up to
+    /// maxOutputDerivativeOrder (1 here).
+    #[test]
+    fn output_derivatives_of_continuous_outputs_up_to_the_declared_order() {
+        let r = running(3.0);
+        assert_eq!(rate(&r, vr::Y, 1), (OK, 3.0));
+        assert_eq!(rate(&r, vr::Y, 2).0, ERROR);
+        assert_eq!(rate(&r, vr::Y, 0).0, ERROR);
+        // An input and a parameter are continuous or Real, but not outputs.
+        assert_eq!(rate(&r, vr::U, 1).0, ERROR);
+        assert_eq!(rate(&r, vr::GAIN, 1).0, ERROR);
+        assert_eq!(rate(&r, 99, 1).0, ERROR);
+    }
+}

@@ -709,3 +709,39 @@ fn a_panic_in_the_model_is_an_error_status_and_the_instance_is_dead_but_freeable
     let again = fmu.step(0.0, 0.1);
     assert_ne!(again.status, OK);
 }
+
+#[test]
+fn output_derivatives_are_the_rates_of_continuous_outputs() {
+    let fmu = Full3::running(&[3.0], false, None);
+    let rate = |vr: u32, order: i32| {
+        let mut v = f64::NAN;
+        let status = unsafe { f3::fmi3GetOutputDerivatives::<M>(fmu.c, &vr, 1, &order, &mut v, 1) };
+        (status, v)
+    };
+    // y' = gain u = 3 (FMI 3.0 section 4.2.3, orders up to maxOutputDerivativeOrder).
+    assert_eq!(rate(vr::Y, 1), (OK, 3.0));
+    assert_eq!(rate(vr::Y, 2).0, ERROR);
+    assert_eq!(rate(vr::U, 1).0, ERROR);
+    fmu.ok(fmu.step(0.0, 0.5).status);
+    assert_eq!(rate(vr::Y, 1), (OK, 3.0));
+}
+
+#[test]
+fn the_models_own_category_is_logged_alone_when_selected() {
+    let fmu = Full3::running(&[2.0], false, Some(Answer::Continue));
+    let own = [c"logSteps".as_ptr()];
+    fmu.ok(unsafe { f3::fmi3SetDebugLogging::<M>(fmu.c, 1, 1, own.as_ptr()) });
+    fmu.ok(fmu.step(0.0, 0.75).status);
+    let lines: Vec<_> = fmu
+        .take_messages()
+        .into_iter()
+        .map(|m| (m.category, m.text))
+        .collect();
+    assert_eq!(
+        lines,
+        [(
+            "logSteps".to_string(),
+            "step from t = 0 by 0.75: y' = 2".to_string()
+        )]
+    );
+}
