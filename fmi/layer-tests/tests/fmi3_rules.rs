@@ -745,3 +745,29 @@ fn the_models_own_category_is_logged_alone_when_selected() {
         )]
     );
 }
+
+#[test]
+fn early_returns_late_in_a_long_run_stop_at_the_event() {
+    // After 1000 s, one ulp of time (1.1e-13 s) is more than an absolute event tolerance: the
+    // FMU must still return at each event it was asked to (section 4.2.1), not complete the
+    // step with a warning. y starts at 0 at t = 1000 and passes 1 at 1000 + 1/r.
+    for k in 0..200 {
+        let r = 1.0 + k as f64 * 0.0137;
+        let fmu = Full3::running(&[0.0], true, Some(Answer::ReturnEarly));
+        fmu.ok(fmu.step(0.0, 1000.0).status);
+        fmu.ok(fmu.set(&[vr::U], &[r]));
+        let step = fmu.step(1000.0, 1.0);
+        assert_eq!(
+            (step.status, step.early_return),
+            (OK, true),
+            "r = {r}: {step:?}"
+        );
+        let event = 1000.0 + 1.0 / r;
+        let ulps = 16.0 * f64::EPSILON * 1000.0;
+        assert!(
+            (step.last_successful_time - event).abs() <= ulps,
+            "r = {r}: {step:?}"
+        );
+        assert!((y(&fmu) - 1.0).abs() <= r * ulps, "r = {r}: {}", y(&fmu));
+    }
+}

@@ -13,8 +13,18 @@ use crate::state::FmuState;
 
 /// How far from an event the shortened step may end (seconds): the step is lengthened by
 /// doubling ulps until the solver takes the event, at most this much (the clock's rounding of
-/// start + length can put the end an ulp before the event's time in the full step).
+/// start + length can put the end an ulp before the event's time in the full step), or
+/// [`EVENT_ULPS`] ulps of the event's time where those are more.
 pub const EVENT_TOLERANCE: f64 = 1e-13;
+
+/// The tolerance in ulps of the event's time: from about 450 s on, one ulp of time is more than
+/// [`EVENT_TOLERANCE`], and a fixed tolerance would refuse every lengthened step.
+pub const EVENT_ULPS: f64 = 16.0;
+
+/// The tolerance for an event at `at`.
+fn event_tolerance(at: f64) -> f64 {
+    EVENT_TOLERANCE.max(EVENT_ULPS * f64::EPSILON * at.abs())
+}
 
 /// What the importer answered at an event (`fmi3IntermediateUpdateCallback`).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -233,6 +243,7 @@ fn rewind<M: Model>(
     }
     // Before an event: exactly to `at`. At one: just far enough that the solver takes it.
     let ulp = (f64::EPSILON * at.abs()).max(1e-18);
+    let tolerance = event_tolerance(at);
     let mut extra = 0.0;
     loop {
         let length = at - now + extra;
@@ -251,7 +262,7 @@ fn rewind<M: Model>(
             && taken
                 .iter()
                 .zip(&counting.times)
-                .all(|(e, t)| (e.0 - t).abs() <= EVENT_TOLERANCE)
+                .all(|(e, t)| (e.0 - t).abs() <= tolerance)
         {
             return Ok(());
         }
@@ -263,9 +274,9 @@ fn rewind<M: Model>(
             ));
         }
         extra = if extra == 0.0 { ulp } else { 2.0 * extra };
-        if extra > EVENT_TOLERANCE {
+        if extra > tolerance {
             return Err(format!(
-                "the shortened step does not reach the event within {EVENT_TOLERANCE} s"
+                "the shortened step does not reach the event within {tolerance:e} s"
             ));
         }
     }
