@@ -201,6 +201,9 @@ fn unknown_references_and_null_arrays_are_refused_and_change_nothing() {
     let status = unsafe { (F.get_integer)(fmu.c, &vr::U, 1, i.as_mut_ptr()) };
     assert_refused(&fmu, status, "fmi2GetInteger", &[]);
     assert_eq!(i, [5]);
+    let status = unsafe { (F.get_boolean)(fmu.c, &vr::U, 1, i.as_mut_ptr()) };
+    assert_refused(&fmu, status, "fmi2GetBoolean", &[]);
+    assert_eq!(i, [5]);
     assert_eq!(fmu.get(&[vr::U]), [2.0]);
 }
 
@@ -215,12 +218,22 @@ fn huge_category_counts_are_read_up_to_the_first_invalid_entry() {
     let bad = [c"noSuchCategory".as_ptr()];
     let status = unsafe { (F.set_debug_logging)(fmu.c, 1, 1, bad.as_ptr()) };
     assert_refused(&fmu, status, "fmi2SetDebugLogging", &["noSuchCategory"]);
+    // Each category the XML declares is one to select (section 2.1.5).
+    for name in [
+        c"logEvents",
+        c"logSteps",
+        c"logStatusWarning",
+        c"logStatusError",
+    ] {
+        let one = [name.as_ptr()];
+        fmu.ok(unsafe { (F.set_debug_logging)(fmu.c, 1, 1, one.as_ptr()) });
+    }
     fmu.ok(unsafe { (F.set_debug_logging)(fmu.c, 1, 1, categories.as_ptr()) });
     fmu.ok(fmu.step(0.0, 2.5));
     let lines: Vec<_> = fmu
         .take_messages()
         .into_iter()
-        .filter(|m| m.category == "logEvents")
+        .filter(|m| m.status == OK)
         .map(|m| (m.text, m.literal_format, m.instance))
         .collect();
     let expected = |k: u32| {

@@ -683,7 +683,7 @@ fn huge_category_counts_are_read_up_to_the_first_invalid_entry() {
     let lines: Vec<String> = fmu
         .take_messages()
         .into_iter()
-        .filter(|m| m.category == "logEvents")
+        .filter(|m| m.status == OK)
         .map(|m| m.text)
         .collect();
     assert_eq!(lines, ["y passes 1 at t = 1"]);
