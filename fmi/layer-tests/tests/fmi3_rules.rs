@@ -771,3 +771,62 @@ fn early_returns_late_in_a_long_run_stop_at_the_event() {
         assert!((y(&fmu) - 1.0).abs() <= r * ulps, "r = {r}: {}", y(&fmu));
     }
 }
+
+#[test]
+fn damaged_state_bytes_are_refused_with_what_is_wrong() {
+    // The envelope: magic "FMUS", format version 2, 2 reserved bytes, the payload's length,
+    // the payload, and a CRC-32 of everything before it.
+    let fmu = Full3::running(&[2.0], false, None);
+    let good = fmu.serialized();
+    let header = |version: u16, length: u32| {
+        let mut b = b"FMUS".to_vec();
+        b.extend_from_slice(&version.to_le_bytes());
+        b.extend_from_slice(&[0, 0]);
+        b.extend_from_slice(&length.to_le_bytes());
+        b
+    };
+    let with_crc = |mut b: Vec<u8>| {
+        b.extend_from_slice(&[0; 4]);
+        fix_crc(&mut b);
+        b
+    };
+    let mut other_magic = good.clone();
+    other_magic[0] = b'X';
+    let mut flipped = good.clone();
+    flipped[20] ^= 1;
+    let cases: [(&str, Vec<u8>, &str); 6] = [
+        ("15 bytes", good[..15].to_vec(), "15 bytes are too few"),
+        ("another magic", other_magic, "bad magic"),
+        (
+            "version 3",
+            with_crc(header(3, 0)),
+            "version 3 is not supported",
+        ),
+        (
+            "a wrong length",
+            with_crc(header(2, 7)),
+            "declares 7 payload bytes but holds 0",
+        ),
+        ("a flipped bit", flipped, "checksum mismatch"),
+        ("an empty payload", with_crc(header(2, 0)), "malformed"),
+    ];
+    for (what, bytes, words) in cases {
+        let mut state = null_mut();
+        let status = unsafe {
+            f3::fmi3DeserializeFMUState::<M>(fmu.c, bytes.as_ptr(), bytes.len(), &mut state)
+        };
+        assert_refused(&fmu, status, "fmi3DeserializeFMUState", &[words]);
+        assert!(state.is_null(), "{what}: no state handed out");
+    }
+    // The good bytes still go back in.
+    let mut state = null_mut();
+    unsafe {
+        fmu.ok(f3::fmi3DeserializeFMUState::<M>(
+            fmu.c,
+            good.as_ptr(),
+            good.len(),
+            &mut state,
+        ));
+        fmu.ok(f3::fmi3FreeFMUState::<M>(fmu.c, &mut state));
+    }
+}
