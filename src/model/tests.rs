@@ -312,6 +312,25 @@ fn a_negative_force_is_reported_once_as_a_warning() {
 }
 
 #[test]
+fn outputs_that_overflow_are_never_read_as_fine() {
+    // Start loads near the largest float give a start state whose accelerations overflow: the
+    // model must say its outputs are not all finite, so that the layer refuses the read
+    // instead of handing out infinities with fmi2OK.
+    let (mut i, _) = instance();
+    assert_eq!(i.setup_experiment(0.0, None), Status::Ok);
+    assert_eq!(i.enter_initialization(), Status::Ok);
+    let loads = [1081.0, f64::MAX, f64::MAX];
+    assert_eq!(i.set_real(&md::group::INPUTS, &loads), Status::Ok);
+    let mut out = [0.0; md::group::REAL_OUTPUTS.len()];
+    let status = i.get_real(&md::group::REAL_OUTPUTS, &mut out);
+    assert!(
+        out.iter().any(|v| !v.is_finite()),
+        "the premise: some output overflows ({out:?})"
+    );
+    assert_eq!(status, Status::Error, "{out:?}");
+}
+
+#[test]
 fn a_force_of_zero_is_not_negative() {
     // 0 N: the pads just touch, with no friction; nothing to warn about.
     let (mut i, m) = started(None);

@@ -159,6 +159,24 @@ fn reset_returns_to_instantiated_with_the_start_values() {
 }
 
 #[test]
+fn reset_keeps_the_log_settings() {
+    // fmi2Reset returns the variables to their start values; the importer's debug logging
+    // choice is its own, not the model's, and stays.
+    let fmu = Fmu::<Exports>::running([2.0]);
+    let events = [c"logEvents".as_ptr()];
+    fmu.ok(unsafe { (F.set_debug_logging)(fmu.c, 1, 1, events.as_ptr()) });
+    fmu.ok(unsafe { (F.reset)(fmu.c) });
+    fmu.ok(fmu.setup());
+    fmu.ok(unsafe { (F.enter_initialization_mode)(fmu.c) });
+    fmu.ok(fmu.set(&[vr::U], &[2.0]));
+    fmu.ok(unsafe { (F.exit_initialization_mode)(fmu.c) });
+    fmu.take_messages();
+    fmu.ok(fmu.step(0.0, 0.75));
+    let lines: Vec<_> = fmu.take_messages().into_iter().map(|m| m.text).collect();
+    assert_eq!(lines, ["y passes 1 at t = 0.5"]);
+}
+
+#[test]
 fn steps_start_at_the_fmus_time_and_have_a_positive_size() {
     let fmu = Fmu::<Exports>::running([2.0]);
     fmu.ok(fmu.step(0.0, 0.5));

@@ -794,7 +794,14 @@ fn damaged_state_bytes_are_refused_with_what_is_wrong() {
     other_magic[0] = b'X';
     let mut flipped = good.clone();
     flipped[20] ^= 1;
-    let cases: [(&str, Vec<u8>, &str); 6] = [
+    // One byte more at the payload's end, its length and the checksum made good.
+    let mut longer = good[..good.len() - 4].to_vec();
+    longer.push(0);
+    let length = (longer.len() - 12) as u32;
+    longer[8..12].copy_from_slice(&length.to_le_bytes());
+    let longer = with_crc(longer);
+    let cases: [(&str, Vec<u8>, &str); 7] = [
+        ("a byte more", longer, "trailing bytes"),
         ("15 bytes", good[..15].to_vec(), "15 bytes are too few"),
         ("another magic", other_magic, "bad magic"),
         (
@@ -829,4 +836,15 @@ fn damaged_state_bytes_are_refused_with_what_is_wrong() {
         ));
         fmu.ok(f3::fmi3FreeFMUState::<M>(fmu.c, &mut state));
     }
+}
+
+#[test]
+fn an_output_that_overflows_is_refused_not_read() {
+    // y = u h passes the largest float: the step is the model's, the read is the layer's, and
+    // it must not hand out an infinity as fine.
+    let fmu = Full3::running(&[f64::MAX], false, None);
+    fmu.ok(fmu.step(0.0, 10.0).status);
+    let mut y = 0.0;
+    let status = unsafe { f3::fmi3GetFloat64::<M>(fmu.c, &vr::Y, 1, &mut y, 1) };
+    assert_refused(&fmu, status, "fmi3GetFloat64", &["y is not finite"]);
 }
