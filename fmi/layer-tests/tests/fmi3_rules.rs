@@ -648,6 +648,11 @@ fn value_counts_must_match_and_a_huge_count_stops_at_the_first_unknown_reference
     };
     assert_refused(&fmu, status, "fmi3GetFloat64", &[]);
     assert_eq!(values, [7.0; 2], "a refused call writes nothing");
+    // No Boolean variables: a Boolean read of any reference is refused, nothing written.
+    let mut flag = [7u8];
+    let status = unsafe { f3::fmi3GetBoolean::<M>(fmu.c, &vr::U, 1, flag.as_mut_ptr(), 1) };
+    assert_refused(&fmu, status, "fmi3GetBoolean", &[]);
+    assert_eq!(flag, [7]);
     let status = unsafe { f3::fmi3SetFloat64::<M>(fmu.c, &vr::U, 1, [3.0, 4.0].as_ptr(), 2) };
     assert_refused(&fmu, status, "fmi3SetFloat64", &[]);
     assert_eq!(fmu.get(&[vr::U]), [1.0]);
