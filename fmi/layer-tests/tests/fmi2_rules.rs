@@ -554,6 +554,29 @@ mod derivatives {
         }
     }
 
+    /// Section 2.1.8: an FMU state is all the FMU needs to go on, the input derivatives too.
+    #[test]
+    fn an_fmu_state_brings_its_input_derivative_back() {
+        let r = running(1.0);
+        unsafe {
+            assert_eq!(
+                f2::fmi2SetRealInputDerivatives::<M>(r.c, &vr::U, 1, &1, &2.0),
+                OK
+            );
+            let mut state = null_mut();
+            assert_eq!(f2::fmi2GetFMUstate::<M>(r.c, &mut state), OK);
+            assert_eq!(
+                f2::fmi2SetRealInputDerivatives::<M>(r.c, &vr::U, 1, &1, &-4.0),
+                OK
+            );
+            assert_eq!(f2::fmi2SetFMUstate::<M>(r.c, state), OK);
+            assert_eq!(f2::fmi2DoStep::<M>(r.c, 0.0, 0.5, 1), OK);
+            // The saved derivative, 2: y = 0.5 + 2 * 0.5^2 / 2.
+            assert_eq!(y(&r), 0.75);
+            assert_eq!(f2::fmi2FreeFMUstate::<M>(r.c, &mut state), OK);
+        }
+    }
+
     /// Section 4.2.1: fmi2GetRealOutputDerivatives of continuous Real outputs, orders up to
     /// maxOutputDerivativeOrder (1 here).
     #[test]

@@ -732,6 +732,18 @@ fn output_derivatives_are_the_rates_of_continuous_outputs() {
 }
 
 #[test]
+fn event_lines_reach_the_logger_when_the_importer_takes_intermediate_updates() {
+    // With an intermediateUpdate callback the step reports its events to the importer first;
+    // the logEvents lines still come, for the events the step took.
+    let fmu = Full3::running(&[1.0], false, Some(Answer::Continue));
+    let events = [c"logEvents".as_ptr()];
+    fmu.ok(unsafe { f3::fmi3SetDebugLogging::<M>(fmu.c, 1, 1, events.as_ptr()) });
+    fmu.ok(fmu.step(0.0, 2.5).status);
+    let lines: Vec<_> = fmu.take_messages().into_iter().map(|m| m.text).collect();
+    assert_eq!(lines, ["y passes 1 at t = 1", "y passes 2 at t = 2"]);
+}
+
+#[test]
 fn the_models_own_category_is_logged_alone_when_selected() {
     let fmu = Full3::running(&[2.0], false, Some(Answer::Continue));
     let own = [c"logSteps".as_ptr()];
@@ -805,7 +817,22 @@ fn damaged_state_bytes_are_refused_with_what_is_wrong() {
     let length = (longer.len() - 12) as u32;
     longer[8..12].copy_from_slice(&length.to_le_bytes());
     let longer = with_crc(longer);
-    let cases: [(&str, Vec<u8>, &str); 7] = [
+    // A clock whose time is beyond the largest float: base 1.5e308 plus one step of 1e308.
+    // The envelope's fields after its 12 bytes: the token's length and the token, the phase,
+    // the start time, the stop time's flag and value, then base, step, steps, summed time.
+    let token = fmi_layer_tests::model_description::GUID.len();
+    let base = 12 + 2 + token + 1 + 8 + 1 + 8;
+    let mut far_clock = good.clone();
+    far_clock[base..base + 8].copy_from_slice(&1.5e308f64.to_le_bytes());
+    far_clock[base + 8..base + 16].copy_from_slice(&1e308f64.to_le_bytes());
+    far_clock[base + 16..base + 24].copy_from_slice(&1u64.to_le_bytes());
+    fix_crc(&mut far_clock);
+    let cases: [(&str, Vec<u8>, &str); 8] = [
+        (
+            "a clock beyond the largest time",
+            far_clock,
+            "clock out of range",
+        ),
         ("a byte more", longer, "trailing bytes"),
         ("15 bytes", good[..15].to_vec(), "15 bytes are too few"),
         ("another magic", other_magic, "bad magic"),
