@@ -827,7 +827,16 @@ fn damaged_state_bytes_are_refused_with_what_is_wrong() {
     far_clock[base + 8..base + 16].copy_from_slice(&1e308f64.to_le_bytes());
     far_clock[base + 16..base + 24].copy_from_slice(&1u64.to_le_bytes());
     fix_crc(&mut far_clock);
-    let cases: [(&str, Vec<u8>, &str); 8] = [
+    // A state saved in the middle of a step, which no FMU state is (phase code 3).
+    let mut mid_step = good.clone();
+    mid_step[12 + 2 + token] = 3;
+    fix_crc(&mut mid_step);
+    let cases: [(&str, Vec<u8>, &str); 9] = [
+        (
+            "a phase inside a step",
+            mid_step,
+            "a phase no FMU state is saved in",
+        ),
         (
             "a clock beyond the largest time",
             far_clock,
