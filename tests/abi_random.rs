@@ -198,6 +198,8 @@ fn value_for(e: &mut Entropy, vr: u32) -> f64 {
 // The work of a step (also used by abi_random_fmi3.rs).
 #[path = "common/pieces.rs"]
 mod pieces;
+// The fuzz targets that include this file do not all use them.
+#[allow(unused_imports)]
 pub use pieces::{MAX_PIECES, internal_pieces};
 
 fn step_size(e: &mut Entropy) -> f64 {
