@@ -831,7 +831,18 @@ fn damaged_state_bytes_are_refused_with_what_is_wrong() {
     let mut mid_step = good.clone();
     mid_step[12 + 2 + token] = 3;
     fix_crc(&mut mid_step);
-    let cases: [(&str, Vec<u8>, &str); 9] = [
+    // A clock whose steps alone add up beyond the largest time: 2 steps of 1e308 s.
+    let mut far_steps = good.clone();
+    far_steps[base..base + 8].copy_from_slice(&1e-300f64.to_le_bytes());
+    far_steps[base + 8..base + 16].copy_from_slice(&1e308f64.to_le_bytes());
+    far_steps[base + 16..base + 24].copy_from_slice(&2u64.to_le_bytes());
+    fix_crc(&mut far_steps);
+    let cases: [(&str, Vec<u8>, &str); 10] = [
+        (
+            "steps beyond the largest time",
+            far_steps,
+            "clock out of range",
+        ),
         (
             "a phase inside a step",
             mid_step,
