@@ -732,40 +732,21 @@ impl<M: Model> Instance<M> {
 
     /// `GetFMUstate`: everything that evolves or was set.
     pub fn snapshot(&self) -> FmuState<M::Payload> {
-        let mut reals = Vec::with_capacity(self.description().settable_reals().count());
-        self.settable_reals_into(&mut reals);
-        FmuState {
-            phase: self.phase,
-            start_time: self.start_time,
-            stop_time: self.stop_time,
-            clock: self.clock_fields(),
-            reals,
-            payload: self.model.payload(),
-        }
+        self.snapshot_reusing(Vec::with_capacity(
+            self.description().settable_reals().count(),
+        ))
     }
 
-    /// [`Instance::snapshot`] into `into`, reusing its storage: a step that may have to rewind
-    /// takes one every time, without allocating once `into` holds one.
+    /// [`Instance::snapshot`] into `into`, reusing the storage of the one it holds: a step that
+    /// may have to rewind takes one every time, without allocating once `into` holds one.
     pub fn snapshot_into(&self, into: &mut Option<FmuState<M::Payload>>) {
-        let Some(state) = into else {
-            *into = Some(self.snapshot());
-            return;
-        };
-        state.phase = self.phase;
-        state.start_time = self.start_time;
-        state.stop_time = self.stop_time;
-        state.clock = self.clock_fields();
-        self.settable_reals_into(&mut state.reals);
-        state.payload = self.model.payload();
+        let reals = into.take().map(|state| state.reals).unwrap_or_default();
+        *into = Some(self.snapshot_reusing(reals));
     }
 
-    fn clock_fields(&self) -> (f64, f64, u64, f64) {
-        let c = &self.clock;
-        (c.base, c.step, c.steps, c.summed)
-    }
-
-    /// Every settable Real as (value reference, value, first time derivative), into `reals`.
-    fn settable_reals_into(&self, reals: &mut Vec<(u32, f64, f64)>) {
+    /// The snapshot, with every settable Real as (value reference, value, first time
+    /// derivative) written into `reals` (emptied first, its capacity kept).
+    fn snapshot_reusing(&self, mut reals: Vec<(u32, f64, f64)>) -> FmuState<M::Payload> {
         reals.clear();
         reals.extend(self.description().settable_reals().map(|v| {
             let value = self.model.real(v.value_reference).unwrap_or(0.0);
@@ -776,6 +757,15 @@ impl<M: Model> Instance<M> {
             };
             (v.value_reference, value, slope)
         }));
+        let c = &self.clock;
+        FmuState {
+            phase: self.phase,
+            start_time: self.start_time,
+            stop_time: self.stop_time,
+            clock: (c.base, c.step, c.steps, c.summed),
+            reals,
+            payload: self.model.payload(),
+        }
     }
 
     /// `SetFMUstate`: back to a snapshot of this model (checked when it was read).
