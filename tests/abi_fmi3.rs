@@ -241,10 +241,22 @@ fn a_call_from_inside_the_callback_is_refused_and_the_step_goes_on() {
         false,
         Some(Answer::Continue),
     );
-    *fmu.importer.reenter.lock().unwrap() = Some((fmu.c as usize, OK));
+    // At every update the callback reads `time` from the instance whose step is running.
+    let statuses = std::sync::Arc::new(std::sync::Mutex::new(Vec::new()));
+    let (c, seen) = (fmu.c as usize, statuses.clone());
+    *fmu.importer.inside.lock().unwrap() = Some(Box::new(move || {
+        let (mut value, vr) = (0.0, f3::TIME_VALUE_REFERENCE);
+        let status =
+            unsafe { f3::fmi3GetFloat64::<Model>(c as *mut c_void, &vr, 1, &mut value, 1) };
+        seen.lock().unwrap().push(status);
+    }));
     release(&fmu, 1e-3, 0.3);
-    assert!(!fmu.updates().is_empty());
-    assert_eq!(fmu.importer.reenter.lock().unwrap().unwrap().1, ERROR);
+    let statuses = statuses.lock().unwrap();
+    assert_eq!(statuses.len(), fmu.updates().len());
+    assert!(
+        !statuses.is_empty() && statuses.iter().all(|&s| s == ERROR),
+        "{statuses:?}"
+    );
 }
 
 #[test]

@@ -4,7 +4,7 @@
 
 use crate::fmi2::{ERROR, Log, Message, OK};
 use fmi_layer::Model;
-use fmi_layer::fmi3::{self as f3, Fmi3Instance, TIME_VALUE_REFERENCE};
+use fmi_layer::fmi3::{self as f3, Fmi3Instance};
 use fmi_sys::fmi3::{Fmi3IntermediateUpdateCallback, Fmi3LogMessageCallback};
 use std::ffi::{CStr, CString, c_char, c_int, c_void};
 use std::marker::PhantomData;
@@ -24,9 +24,6 @@ pub struct Importer {
     pub log: Log,
     pub updates: Mutex<Vec<(f64, bool)>>,
     pub answer: Mutex<Answer>,
-    /// An instance to call from inside the callback (a forbidden re-entrant call: it reads
-    /// `time`), and the status that call got.
-    pub reenter: Mutex<Option<(usize, c_int)>>,
     /// Run at each update, after it was recorded: whatever the test calls from inside.
     pub inside: Mutex<Option<Box<dyn FnMut() + Send>>>,
 }
@@ -37,7 +34,6 @@ impl Importer {
             log: Log::default(),
             updates: Mutex::new(Vec::new()),
             answer: Mutex::new(answer),
-            reenter: Mutex::new(None),
             inside: Mutex::new(None),
         }
     }
@@ -88,11 +84,6 @@ pub unsafe extern "C" fn intermediate_update<M: Model>(
             .lock()
             .unwrap()
             .push((time, can_return_early != 0));
-        if let Some((c, status)) = importer.reenter.lock().unwrap().as_mut() {
-            let mut value = 0.0;
-            let vr = TIME_VALUE_REFERENCE;
-            *status = f3::fmi3GetFloat64::<M>(*c as Fmi3Instance, &vr, 1, &mut value, 1);
-        }
         // Taken out while it runs: a call it makes may log through this importer.
         let inside = importer.inside.lock().unwrap().take();
         if let Some(mut inside) = inside {
